@@ -1,0 +1,100 @@
+#pragma once
+// Expert datasets: environments, planning tasks and optimal expert paths (the paper's protocol).
+//
+// Each environment is an S x S world; the robot starts at the centre (S/2, S/2) (and, for SE(2), a
+// random heading); each task has a random reachable goal and an optimal expert path from Dijkstra.
+// See docs/DATASETS.md for the binary file format.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "avin/grid/footprint.h"
+#include "avin/grid/occupancy_grid.h"
+
+namespace avin::data
+{
+    enum class DatasetKind : std::uint8_t
+    {
+        Grid2D = 1,  ///< 2D random rectangular obstacles (the VIN/AVIN grid worlds)
+        Maze2D = 2,  ///< 2D perfect mazes
+        SE2 = 3,     ///< SE(2) footprint worlds (sparser rectangles), Centauro lattice
+    };
+    const char *kindName(DatasetKind k);
+    /** grid2d | maze2d | se2; throws avin::InputError for anything else. */
+    DatasetKind parseKind(const std::string &name);
+
+    struct Pose
+    {
+        int x{0};
+        int y{0};
+        int h{0};  ///< heading index (always 0 in 2D)
+        bool operator==(const Pose &o) const
+        {
+            return x == o.x && y == o.y && h == o.h;
+        }
+        bool operator!=(const Pose &o) const
+        {
+            return !(*this == o);
+        }
+    };
+
+    struct Task
+    {
+        Pose goal;
+        std::vector<Pose> path;  ///< expert optimal path, start first, goal last
+        double cost{0.0};        ///< its cost in cells (turns at the lattice's turn cost)
+    };
+
+    struct Environment
+    {
+        grid::OccupancyGrid map;
+        Pose start;
+        std::vector<Task> tasks;
+    };
+
+    struct Dataset
+    {
+        DatasetKind kind{DatasetKind::Grid2D};
+        int size{32};
+        int numHeadings{1};       ///< 16 for SE(2)
+        double resolution{1.0};   ///< metres per cell (0.2 for SE(2))
+        std::uint64_t seed{0};
+        std::string footprint;    ///< footprint name for SE(2) ("" in 2D)
+        std::vector<Environment> environments;
+
+        std::size_t numTasks() const;
+    };
+
+    struct GenerateOptions
+    {
+        DatasetKind kind{DatasetKind::Grid2D};
+        int size{32};
+        int numEnvironments{100};
+        int tasksPerEnvironment{7};
+        std::uint64_t seed{1};
+        int threads{0};          ///< 0 = all hardware threads
+        int corridorWidth{1};    ///< mazes
+        double resolution{0.2};  ///< SE(2): metres per cell
+        grid::Footprint footprint{grid::Footprint::centauro()};
+        /** Called from the calling thread with (environments done, total). */
+        std::function<void(int, int)> progress;
+    };
+
+    /** Deterministic for a seed, whatever the thread count. */
+    Dataset generateDataset(const GenerateOptions &options);
+
+    /** Generates environment @p index of a dataset (what generateDataset runs in parallel). */
+    Environment generateEnvironment(const GenerateOptions &options, int index);
+
+    /** Binary format v1 (little-endian, FNV-1a 64 checksum). Written atomically. */
+    void saveDataset(const Dataset &ds, const std::string &path);
+    /** Rejects truncated, corrupted, foreign or inconsistent files with avin::InputError naming the file. */
+    Dataset loadDataset(const std::string &path);
+
+    /** Action index of each step of a path: 2D moves 0..7, SE(2) moves 0..7 and turns 8 (-1) / 9 (+1).
+     *  Throws avin::InputError if two consecutive poses are not one action apart. */
+    std::vector<int> pathActions(const std::vector<Pose> &path, DatasetKind kind, int numHeadings);
+    /** Sum of action costs in cells (turns at @p turnCost). */
+    double pathCost(const std::vector<Pose> &path, DatasetKind kind, int numHeadings, double turnCost);
+}  // namespace avin::data
