@@ -164,6 +164,7 @@ namespace avin::data
         std::atomic<int> next{0}, done{0};
         std::exception_ptr failure;
         std::mutex failureMutex;
+        std::atomic<bool> failed{false};
         auto worker = [&]() {
             for (int i = next++; i < o.numEnvironments; i = next++)
             {
@@ -176,6 +177,7 @@ namespace avin::data
                     std::lock_guard<std::mutex> lock(failureMutex);
                     if (!failure)
                         failure = std::current_exception();
+                    failed = true;
                     next = o.numEnvironments;
                 }
                 ++done;
@@ -188,10 +190,15 @@ namespace avin::data
         {
             // Progress reporting happens on this thread; one worker less keeps the cores busy anyway.
             std::thread last(worker);
-            while (done < o.numEnvironments && !failure)
+            auto lastReport = std::chrono::steady_clock::now();
+            while (done < o.numEnvironments && !failed)
             {
-                o.progress(done, o.numEnvironments);
-                std::this_thread::sleep_for(std::chrono::milliseconds(200));
+                std::this_thread::sleep_for(std::chrono::milliseconds(10));
+                if (std::chrono::steady_clock::now() - lastReport > std::chrono::milliseconds(250))
+                {
+                    o.progress(done, o.numEnvironments);
+                    lastReport = std::chrono::steady_clock::now();
+                }
             }
             last.join();
         }

@@ -1,0 +1,181 @@
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "avin/data/dataset.h"
+#include "avin/grid/error.h"
+#include "avin/search/astar.h"
+#include "avin/search/grid2d.h"
+#include "avin/search/se2_lattice.h"
+
+using namespace avin;
+using namespace avin::data;
+
+namespace
+{
+    std::string tempPath(const std::string &name)
+    {
+        return (std::filesystem::temp_directory_path() / ("avin_ds_" + name)).string();
+    }
+    std::string readAll(const std::string &p)
+    {
+        std::ifstream in(p, std::ios::binary);
+        return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    }
+    void writeAll(const std::string &p, const std::string &s)
+    {
+        std::ofstream(p, std::ios::binary) << s;
+    }
+    GenerateOptions small(DatasetKind k, int envs = 12, int threads = 1)
+    {
+        GenerateOptions o;
+        o.kind = k;
+        o.size = 16;
+        o.numEnvironments = envs;
+        o.seed = 42;
+        o.threads = threads;
+        return o;
+    }
+}  // namespace
+
+TEST(Dataset, FollowsThePaperProtocol)
+{
+    for (auto kind : {DatasetKind::Grid2D, DatasetKind::Maze2D, DatasetKind::SE2})
+    {
+        const auto ds = generateDataset(small(kind));
+        ASSERT_EQ(ds.environments.size(), 12u);
+        for (const auto &e : ds.environments)
+        {
+            EXPECT_EQ(e.start.x, 8);
+            EXPECT_EQ(e.start.y, 8);
+            ASSERT_EQ(e.tasks.size(), 7u);
+            for (const auto &t : e.tasks)
+            {
+                ASSERT_GE(t.path.size(), 2u);
+                EXPECT_EQ(t.path.front(), e.start);
+                EXPECT_EQ(t.path.back(), t.goal);
+                const double turn = kind == DatasetKind::SE2 ? std::sqrt(8.0) * 2 * M_PI / 16 : 0.0;
+                EXPECT_NEAR(pathCost(t.path, kind, ds.numHeadings, turn), t.cost, 1e-9);
+            }
+        }
+    }
+}
+
+TEST(Dataset, ExpertPathsAreOptimalAndValid)
+{
+    const auto ds = generateDataset(small(DatasetKind::SE2, 4));
+    auto geom = std::make_shared<search::SE2LatticeGeometry>(grid::Footprint::centauro(), 0.2, 16);
+    for (const auto &e : ds.environments)
+    {
+        const search::SE2LatticeEnvironment lat(e.map, geom);
+        for (const auto &t : e.tasks)
+        {
+            const auto actions = pathActions(t.path, DatasetKind::SE2, 16);
+            for (std::size_t i = 0; i < actions.size(); ++i)
+                EXPECT_TRUE(lat.motionValid(t.path[i].x, t.path[i].y, t.path[i].h, actions[i]));
+            search::AStar<search::SE2LatticeEnvironment> astar(lat);
+            const search::SE2Heuristic h(lat, t.goal.x, t.goal.y, t.goal.h, search::SE2Heuristic::Kind::OctileTurn);
+            const auto r = astar.solve(lat.stateId(e.start.x, e.start.y, e.start.h), lat.stateId(t.goal.x, t.goal.y, t.goal.h), h);
+            ASSERT_TRUE(r.found);
+            EXPECT_NEAR(r.cost, t.cost, 1e-9);
+        }
+    }
+}
+
+TEST(Dataset, DeterministicWhateverTheThreadCount)
+{
+    for (auto kind : {DatasetKind::Grid2D, DatasetKind::SE2})
+    {
+        const auto p1 = tempPath("det1.avds"), p2 = tempPath("det2.avds");
+        saveDataset(generateDataset(small(kind, 10, 1)), p1);
+        saveDataset(generateDataset(small(kind, 10, 3)), p2);
+        EXPECT_EQ(readAll(p1), readAll(p2));
+        auto other = small(kind, 10, 1);
+        other.seed = 43;
+        saveDataset(generateDataset(other), p2);
+        EXPECT_NE(readAll(p1), readAll(p2));
+    }
+}
+
+TEST(Dataset, RoundTripIsExact)
+{
+    const auto ds = generateDataset(small(DatasetKind::SE2, 5));
+    const auto p = tempPath("rt.avds");
+    saveDataset(ds, p);
+    const auto back = loadDataset(p);
+    EXPECT_EQ(back.kind, ds.kind);
+    EXPECT_EQ(back.size, ds.size);
+    EXPECT_EQ(back.seed, ds.seed);
+    EXPECT_EQ(back.footprint, "centauro");
+    ASSERT_EQ(back.environments.size(), ds.environments.size());
+    for (std::size_t i = 0; i < ds.environments.size(); ++i)
+    {
+        EXPECT_EQ(back.environments[i].map.data(), ds.environments[i].map.data());
+        EXPECT_EQ(back.environments[i].start, ds.environments[i].start);
+        ASSERT_EQ(back.environments[i].tasks.size(), ds.environments[i].tasks.size());
+        for (std::size_t t = 0; t < ds.environments[i].tasks.size(); ++t)
+        {
+            EXPECT_EQ(back.environments[i].tasks[t].path, ds.environments[i].tasks[t].path);
+            EXPECT_EQ(back.environments[i].tasks[t].cost, ds.environments[i].tasks[t].cost);
+        }
+    }
+}
+
+TEST(Dataset, CorruptedTruncatedAndForeignFilesAreRejected)
+{
+    const auto p = tempPath("good.avds");
+    saveDataset(generateDataset(small(DatasetKind::Grid2D, 3)), p);
+    const std::string good = readAll(p);
+    auto expectRejected = [&](const std::string &bytes, const std::string &hint, const char *label) {
+        const auto bad = tempPath("bad.avds");
+        writeAll(bad, bytes);
+        try
+        {
+            loadDataset(bad);
+            ADD_FAILURE() << label << ": accepted";
+        }
+        catch (const InputError &e)
+        {
+            const std::string msg = e.what();
+            EXPECT_NE(msg.find(bad), std::string::npos) << label << ": " << msg;
+            EXPECT_NE(msg.find(hint), std::string::npos) << label << ": " << msg;
+        }
+    };
+    expectRejected("", "not an AVIN dataset", "empty");
+    expectRejected("P5\n32 32\n255\n", "not an AVIN dataset", "foreign");
+    expectRejected(good.substr(0, good.size() / 2), "checksum", "truncated");
+    expectRejected(good.substr(0, 12), "truncated", "header only");
+    std::string flipped = good;
+    flipped[flipped.size() / 2] ^= 0x10;
+    expectRejected(flipped, "checksum", "bit flip");
+    std::string version = good;
+    version[8] = 9;
+    expectRejected(version, "version", "future version");
+    EXPECT_THROW(loadDataset("/nonexistent/x.avds"), InputError);
+}
+
+TEST(Dataset, InconsistentContentWithValidChecksumIsRejected)
+{
+    // A hostile file can carry a correct checksum: the loader must still validate the content.
+    auto ds = generateDataset(small(DatasetKind::Grid2D, 2));
+    ds.environments[1].tasks[0].path[1].x += 5;  // not one move apart any more
+    const auto p = tempPath("inconsistent.avds");
+    saveDataset(ds, p);
+    try
+    {
+        loadDataset(p);
+        ADD_FAILURE() << "accepted";
+    }
+    catch (const InputError &e)
+    {
+        EXPECT_NE(std::string(e.what()).find("not one action apart"), std::string::npos) << e.what();
+    }
+}
+
+TEST(Dataset, KindNamesParse)
+{
+    EXPECT_EQ(parseKind("maze2d"), DatasetKind::Maze2D);
+    EXPECT_THROW(parseKind("maze3d"), InputError);
+}
