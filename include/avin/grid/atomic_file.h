@@ -1,0 +1,15 @@
+#pragma once
+// Atomic output files: every file the library writes goes through writeFileAtomic, so an
+// interrupted or failing run never leaves a half-written file under the final name.
+#include <string>
+
+namespace avin
+{
+    /** Write @p bytes to @p path atomically: the bytes go to a temporary file in the same
+     *  directory (same file system, so the rename is atomic), which is then renamed over @p path.
+     *  An existing file at @p path is replaced; on success no temporary file is left behind.
+     *  No fsync: this protects against interrupted runs, not against power loss.
+     *  @throws avin::Error naming @p path and the system's reason; on failure the temporary file is
+     *  removed and @p path is left as it was. */
+    void writeFileAtomic(const std::string &path, const std::string &bytes);
+}  // namespace avin
