@@ -1,0 +1,90 @@
+#pragma once
+// Robot-centred windows and policy rollouts, Torch-free: the network enters as a callback, so the
+// rollout rules (collision, step limit, oscillation) are tested with any policy, e.g. the expert.
+//
+// Window geometry: an S x S window centred on the robot, the robot at window cell (S/2, S/2);
+// window cell (row r, col c) shows world cell (x - S/2 + c, y - S/2 + r). Cells outside the world
+// are obstacles. The goal map holds 1 at the goal (2D) or goal heading + 1 (SE(2)) when the goal
+// lies in the window, else it is all zero.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "avin/data/dataset.h"
+#include "avin/grid/occupancy_grid.h"
+
+namespace avin::data
+{
+    /** B windows, row-major [B][S][S] floats, ready to wrap as [B, 1, S, S] tensors. */
+    struct WindowBatch
+    {
+        int size{0};
+        int batch{0};
+        std::vector<float> occupancy;
+        std::vector<float> goal;
+        std::vector<int> heading;  ///< start heading per window (SE(2); 0 in 2D)
+        void resize(int windowSize, int batchSize);
+        float *occupancyAt(int b)
+        {
+            return occupancy.data() + static_cast<std::size_t>(b) * size * size;
+        }
+        float *goalAt(int b)
+        {
+            return goal.data() + static_cast<std::size_t>(b) * size * size;
+        }
+    };
+
+    /** Writes the robot-centred window of @p map around @p robot (goal @p goal) into slot b. */
+    void fillWindow(const grid::OccupancyGrid &map, const Pose &robot, const Pose &goal, bool se2, WindowBatch &out, int b);
+
+    /** Chooses one action per window (2D: 0..7; SE(2): 0..9). */
+    using BatchPolicy = std::function<void(WindowBatch &windows, std::vector<int> &actions)>;
+
+    struct RolloutTask
+    {
+        const grid::OccupancyGrid *map{nullptr};
+        Pose start;
+        Pose goal;
+        int maxSteps{0};        ///< the success limit: 2 x the expert's number of actions
+        double optimalCost{0};  ///< expert cost (cells)
+    };
+
+    enum class RolloutOutcome
+    {
+        Success,
+        Collision,    ///< moved into an obstacle, off the map, or cut a corner
+        StepLimit,    ///< more than maxSteps actions
+        Oscillation,  ///< revisited a state: a deterministic policy would loop forever
+    };
+    const char *outcomeName(RolloutOutcome o);
+
+    struct RolloutResult
+    {
+        RolloutOutcome outcome{RolloutOutcome::StepLimit};
+        std::vector<Pose> path;  ///< visited poses, start first
+        double cost{0.0};        ///< cells (turns at the lattice turn cost)
+        int steps{0};
+        bool success() const
+        {
+            return outcome == RolloutOutcome::Success;
+        }
+    };
+
+    struct RolloutOptions
+    {
+        int windowSize{32};
+        bool se2{false};
+        int numHeadings{16};
+        double turnCost{0.0};     ///< SE(2): cost of one turn in cells
+        int maxBatch{256};        ///< tasks advanced in lockstep per policy call
+        /** SE(2): checks a motion from a valid pose (poseValid of the target included). Required when se2. */
+        std::function<bool(const grid::OccupancyGrid &, const Pose &, int action)> motionValid;
+    };
+
+    /** Rolls out @p policy on every task, re-building each robot-centred window after every step. */
+    std::vector<RolloutResult> rollout(const std::vector<RolloutTask> &tasks, const BatchPolicy &policy,
+                                       const RolloutOptions &options);
+
+    /** The pose after @p action (no validity check). */
+    Pose applyAction(const Pose &p, int action, bool se2, int numHeadings);
+}  // namespace avin::data

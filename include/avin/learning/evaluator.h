@@ -1,0 +1,43 @@
+#pragma once
+// Evaluation of a trained network on a task set: the paper's metrics.
+#include <string>
+#include <vector>
+
+#include "avin/data/dataset.h"
+#include "avin/data/rollout.h"
+
+namespace avin::learning
+{
+    class Model;
+
+    struct EvalMetrics
+    {
+        std::size_t tasks{0};
+        double accuracy{0};          ///< first action equals the expert's
+        double success{0};           ///< goal reached, no collision, <= 2x the expert's actions
+        double pathDifference{0};    ///< mean over successful paths of length/optimal - 1
+        double pathDifferenceSum{0}; ///< sum(length)/sum(optimal) - 1 over successful paths (authors' form)
+        double meanPlanningMs{0};    ///< batch-1 full-path rollout time per path (timed subset)
+        double medianPlanningMs{0};
+        std::size_t timedTasks{0};
+        double peakRssMiB{0};
+        std::size_t outcomes[4]{0, 0, 0, 0};  ///< per data::RolloutOutcome
+    };
+
+    struct EvalOptions
+    {
+        int maxBatch{256};
+        int timedTasks{200};  ///< tasks rolled out one by one at batch 1 for the timing (0 = none)
+        int threads{1};
+        int maxEnvironments{0};  ///< 0 = all
+    };
+
+    /** Tasks of a dataset as rollout tasks (maxSteps = 2 x expert actions). */
+    std::vector<data::RolloutTask> rolloutTasks(const data::Dataset &ds, int maxEnvironments = 0);
+
+    EvalMetrics evaluate(const Model &model, const data::Dataset &ds, const EvalOptions &options);
+
+    /** A dataset built from MovingAI .map + .scen files (start/goal from each scenario line; the
+     *  expert cost is recomputed on our 8-connected grid without corner cutting). */
+    data::Dataset datasetFromMovingAI(const std::string &mapPath, const std::string &scenPath, int maxTasks = 0);
+}  // namespace avin::learning

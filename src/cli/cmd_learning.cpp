@@ -1,0 +1,140 @@
+// avin train / avin eval: the learning layer's tools (built only with LibTorch).
+#ifdef AVIN_HAVE_LEARNING
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "avin/data/dataset.h"
+#include "avin/grid/atomic_file.h"
+#include "avin/grid/error.h"
+#include "avin/learning/evaluator.h"
+#include "avin/learning/model.h"
+#include "avin/learning/trainer.h"
+#include "commands.h"
+
+namespace avin::cli
+{
+    void addTrainCommand(CLI::App &app)
+    {
+        struct Opts
+        {
+            learning::TrainOptions t;
+            std::string arch = "AVIN2D";
+            int size = 32, k = 0, levels = 0, features = 150;
+            bool noResume = false;
+            double budgetMinutes = 0;
+        };
+        auto o = std::make_shared<Opts>();
+        auto *cmd = app.add_subcommand("train", "Train a VIN / HVIN / AVIN-2D network (RMSprop, fixed or cyclic lr, resumable)");
+        cmd->add_option("--train", o->t.trainSet, "training dataset (.avds)")->required();
+        cmd->add_option("--val", o->t.validationSet, "validation dataset (.avds)");
+        cmd->add_option("--out", o->t.output, "model file to write (best validated model; card at <out>.json)")->required();
+        cmd->add_option("--checkpoint", o->t.checkpoint, "checkpoint file (default <out>.ckpt)");
+        cmd->add_flag("--no-resume", o->noResume, "start afresh even if the checkpoint exists");
+        cmd->add_option("--arch", o->arch, "VIN | HVIN | AVIN2D")->capture_default_str();
+        cmd->add_option("--size", o->size, "input window S (cells)")->capture_default_str();
+        cmd->add_option("--k", o->k, "Bellman iterations (0 = the paper's default for the arch and size)");
+        cmd->add_option("--levels", o->levels, "levels (0 = paper default: 3, or 4 from S = 128)");
+        cmd->add_option("--features", o->features, "hidden reward features")->capture_default_str();
+        cmd->add_option("--epochs", o->t.epochs, "epoch limit")->capture_default_str();
+        cmd->add_option("--cpu-budget-min", o->budgetMinutes, "stop after this many CPU minutes, summed over resumes (0 = none)");
+        cmd->add_option("--batch", o->t.batchSize, "batch size")->capture_default_str();
+        cmd->add_option("--lr", o->t.learningRate, "learning rate")->capture_default_str();
+        cmd->add_option("--schedule", o->t.schedule, "fixed | cyclic (cosine, warm restarts)")->capture_default_str();
+        cmd->add_option("--cycle-epochs", o->t.cycleEpochs, "cyclic: first cycle length")->capture_default_str();
+        cmd->add_option("--validate-every", o->t.validateEvery, "epochs between validations")->capture_default_str();
+        cmd->add_option("--val-envs", o->t.validationEnvironments, "validation environments used (0 = all)")
+            ->capture_default_str();
+        cmd->add_option("--checkpoint-min", o->t.checkpointMinutes, "minutes between checkpoints")->capture_default_str();
+        cmd->add_option("--seed", o->t.seed, "seed (weights and sampling)")->capture_default_str();
+        cmd->add_option("--threads", o->t.threads, "intra-op threads")->capture_default_str();
+        cmd->add_option("--device", o->t.device, "cpu | cuda")->capture_default_str();
+        cmd->callback([o]() {
+            o->t.resume = !o->noResume;
+            o->t.cpuBudgetSeconds = o->budgetMinutes * 60.0;
+            auto cfg = learning::NetworkConfig::defaults(learning::parseArch(o->arch), o->size, o->levels);
+            if (o->k > 0)
+                cfg.K = o->k;
+            cfg.features = o->features;
+            cfg.validate();
+            o->t.network = cfg;
+            const auto s = learning::train(o->t);
+            std::printf("trained %s: %d epochs, %.0f s CPU, %.0f s wall, %.0f samples/s; best epoch %d: success %.2f%%, "
+                        "accuracy %.2f%%%s\nmodel: %s (card %s.json)\n",
+                        learning::archName(cfg.arch).c_str(), s.epochsDone, s.cpuSeconds, s.wallSeconds, s.samplesPerSecond,
+                        s.bestEpoch, 100 * s.bestSuccess, 100 * s.bestAccuracy, s.stoppedByBudget ? " (CPU budget reached)" : "",
+                        o->t.output.c_str(), o->t.output.c_str());
+        });
+    }
+
+    void addEvalCommand(CLI::App &app)
+    {
+        struct Opts
+        {
+            std::vector<std::string> models;
+            std::string dataset, map, scen, json;
+            learning::EvalOptions e;
+            int maxTasks = 0;
+        };
+        auto o = std::make_shared<Opts>();
+        auto *cmd = app.add_subcommand("eval", "Evaluate models: accuracy, success, path difference, memory, planning time");
+        cmd->add_option("--model", o->models, "model file(s)")->required();
+        cmd->add_option("--data", o->dataset, "test dataset (.avds)");
+        cmd->add_option("--map", o->map, "MovingAI .map (with --scen) instead of a dataset");
+        cmd->add_option("--scen", o->scen, "MovingAI .scen");
+        cmd->add_option("--max-tasks", o->maxTasks, "MovingAI: use at most this many scenario lines");
+        cmd->add_option("--max-envs", o->e.maxEnvironments, "use at most this many environments (0 = all)");
+        cmd->add_option("--timed", o->e.timedTasks, "paths rolled out one by one for the timing")->capture_default_str();
+        cmd->add_option("--threads", o->e.threads, "intra-op threads")->capture_default_str();
+        cmd->add_option("--json", o->json, "write the metrics as JSON");
+        cmd->callback([o]() {
+            data::Dataset ds;
+            std::string source;
+            if (!o->dataset.empty())
+            {
+                ds = data::loadDataset(o->dataset);
+                source = o->dataset;
+            }
+            else if (!o->map.empty() && !o->scen.empty())
+            {
+                ds = learning::datasetFromMovingAI(o->map, o->scen, o->maxTasks);
+                source = o->scen;
+            }
+            else
+                throw InputError("avin eval", "", "give --data, or --map and --scen");
+            nlohmann::json out;
+            out["data"] = source;
+            std::printf("%-28s %8s %9s %9s %10s %10s %9s %9s\n", "model", "tasks", "accuracy", "success", "path diff",
+                        "(sum form)", "time ms", "RSS MiB");
+            for (const auto &path : o->models)
+            {
+                const auto model = learning::Model::load(path);
+                const auto m = learning::evaluate(model, ds, o->e);
+                std::printf("%-28s %8zu %8.1f%% %8.1f%% %9.2f%% %9.2f%% %9.2f %9.0f\n",
+                            (learning::archName(model.config().arch) + " " + std::to_string(model.config().mapSize)).c_str(),
+                            m.tasks, 100 * m.accuracy, 100 * m.success, 100 * m.pathDifference, 100 * m.pathDifferenceSum,
+                            m.meanPlanningMs, m.peakRssMiB);
+                out["models"].push_back({{"model", path},
+                                         {"arch", learning::archName(model.config().arch)},
+                                         {"map_size", model.config().mapSize},
+                                         {"tasks", m.tasks},
+                                         {"accuracy", m.accuracy},
+                                         {"success", m.success},
+                                         {"path_difference", m.pathDifference},
+                                         {"path_difference_sum_form", m.pathDifferenceSum},
+                                         {"mean_planning_ms", m.meanPlanningMs},
+                                         {"median_planning_ms", m.medianPlanningMs},
+                                         {"timed_tasks", m.timedTasks},
+                                         {"peak_rss_mib", m.peakRssMiB},
+                                         {"outcomes",
+                                          {{"success", m.outcomes[0]},
+                                           {"collision", m.outcomes[1]},
+                                           {"step_limit", m.outcomes[2]},
+                                           {"oscillation", m.outcomes[3]}}}});
+            }
+            if (!o->json.empty())
+                writeFileAtomic(o->json, out.dump(2) + "\n");
+        });
+    }
+}  // namespace avin::cli
+#endif

@@ -1,0 +1,156 @@
+#include "avin/learning/evaluator.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "avin/grid/error.h"
+#include "avin/grid/map_io.h"
+#include "avin/learning/model.h"
+#include "avin/search/astar.h"
+#include "avin/search/grid2d.h"
+
+namespace avin::learning
+{
+    std::vector<data::RolloutTask> rolloutTasks(const data::Dataset &ds, int maxEnvironments)
+    {
+        std::vector<data::RolloutTask> tasks;
+        const std::size_t n = maxEnvironments > 0 ? std::min<std::size_t>(ds.environments.size(), maxEnvironments)
+                                                  : ds.environments.size();
+        for (std::size_t e = 0; e < n; ++e)
+            for (const auto &t : ds.environments[e].tasks)
+            {
+                data::RolloutTask r;
+                r.map = &ds.environments[e].map;
+                r.start = ds.environments[e].start;
+                r.goal = t.goal;
+                r.maxSteps = 2 * static_cast<int>(t.path.size() - 1);
+                r.optimalCost = t.cost;
+                tasks.push_back(r);
+            }
+        return tasks;
+    }
+
+    EvalMetrics evaluate(const Model &model, const data::Dataset &ds, const EvalOptions &opt)
+    {
+        if (ds.kind == data::DatasetKind::SE2)
+            throw InputError("evaluate", "", "an SE(2) dataset needs an SE(2) network");
+        Model::setThreads(opt.threads);
+        EvalMetrics m;
+        const auto tasks = rolloutTasks(ds, opt.maxEnvironments);
+        m.tasks = tasks.size();
+        if (tasks.empty())
+            return m;
+        data::RolloutOptions ro;
+        ro.windowSize = model.config().mapSize;
+        ro.maxBatch = opt.maxBatch;
+
+        // Accuracy: the network's first action from the start against the expert's, full paths.
+        std::size_t correct = 0;
+        {
+            std::vector<int> expert;
+            const std::size_t nEnv = opt.maxEnvironments > 0 ? std::min<std::size_t>(ds.environments.size(), opt.maxEnvironments)
+                                                             : ds.environments.size();
+            for (std::size_t e = 0; e < nEnv; ++e)
+                for (const auto &t : ds.environments[e].tasks)
+                    expert.push_back(data::pathActions({t.path[0], t.path[1]}, ds.kind, 1)[0]);
+            data::WindowBatch w;
+            std::vector<int> actions;
+            for (std::size_t begin = 0; begin < tasks.size(); begin += static_cast<std::size_t>(opt.maxBatch))
+            {
+                const std::size_t end = std::min(tasks.size(), begin + static_cast<std::size_t>(opt.maxBatch));
+                w.resize(ro.windowSize, static_cast<int>(end - begin));
+                for (std::size_t i = begin; i < end; ++i)
+                    data::fillWindow(*tasks[i].map, tasks[i].start, tasks[i].goal, false, w, static_cast<int>(i - begin));
+                model.act(w, actions);
+                for (std::size_t i = begin; i < end; ++i)
+                    correct += actions[i - begin] == expert[i];
+            }
+        }
+        m.accuracy = static_cast<double>(correct) / tasks.size();
+
+        const auto results = data::rollout(tasks, model.policy(), ro);
+        std::size_t ok = 0;
+        double relSum = 0, lenSum = 0, optSum = 0;
+        for (std::size_t i = 0; i < results.size(); ++i)
+        {
+            ++m.outcomes[static_cast<int>(results[i].outcome)];
+            if (!results[i].success())
+                continue;
+            ++ok;
+            relSum += results[i].cost / tasks[i].optimalCost - 1.0;
+            lenSum += results[i].cost;
+            optSum += tasks[i].optimalCost;
+        }
+        m.success = static_cast<double>(ok) / tasks.size();
+        m.pathDifference = ok ? relSum / ok : 0.0;
+        m.pathDifferenceSum = ok ? lenSum / optSum - 1.0 : 0.0;
+
+        // Planning time: full-path rollouts one at a time at batch 1 (what a planner call costs),
+        // including building the shifted input window after every step.
+        if (opt.timedTasks > 0)
+        {
+            ro.maxBatch = 1;
+            std::vector<double> ms;
+            const std::size_t n = std::min<std::size_t>(tasks.size(), static_cast<std::size_t>(opt.timedTasks));
+            for (std::size_t i = 0; i < n; ++i)
+            {
+                const auto t0 = std::chrono::steady_clock::now();
+                data::rollout({tasks[i]}, model.policy(), ro);
+                ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+            }
+            double s = 0;
+            for (double x : ms)
+                s += x;
+            m.timedTasks = n;
+            m.meanPlanningMs = s / n;
+            std::nth_element(ms.begin(), ms.begin() + static_cast<long>(n / 2), ms.end());
+            m.medianPlanningMs = ms[n / 2];
+        }
+        m.peakRssMiB = peakRssMiB();
+        return m;
+    }
+
+    data::Dataset datasetFromMovingAI(const std::string &mapPath, const std::string &scenPath, int maxTasks)
+    {
+        const auto map = grid::loadMovingAIMap(mapPath);
+        const auto entries = grid::loadMovingAIScen(scenPath);
+        data::Dataset ds;
+        ds.kind = data::DatasetKind::Grid2D;
+        ds.size = std::max(map.width(), map.height());
+        const search::Grid2DEnvironment env(map, false);
+        search::AStar<search::Grid2DEnvironment> astar(env);
+        int used = 0;
+        for (std::size_t i = 0; i < entries.size() && (maxTasks <= 0 || used < maxTasks); ++i)
+        {
+            const auto &e = entries[i];
+            if (e.mapWidth != map.width() || e.mapHeight != map.height())
+                throw InputError(scenPath, "line " + std::to_string(i + 2),
+                                 "map size " + std::to_string(e.mapWidth) + "x" + std::to_string(e.mapHeight) +
+                                     " differs from " + mapPath + "'s " + std::to_string(map.width()) + "x" +
+                                     std::to_string(map.height()));
+            int sx, sy, gx, gy;
+            e.startCell(sx, sy);
+            e.goalCell(gx, gy);
+            if (!env.isFree(sx, sy) || !env.isFree(gx, gy))
+                throw InputError(scenPath, "line " + std::to_string(i + 2), "start or goal is blocked or outside the map");
+            if (sx == gx && sy == gy)
+                continue;
+            const auto r = astar.solve(env.stateId(sx, sy), env.stateId(gx, gy), search::OctileHeuristic2D{&env, gx, gy});
+            if (!r.found)
+                continue;
+            data::Environment en;
+            en.map = map;
+            en.start = data::Pose{sx, sy, 0};
+            data::Task t;
+            t.goal = data::Pose{gx, gy, 0};
+            t.cost = r.cost;
+            for (int s : r.path)
+                t.path.push_back(data::Pose{env.cellX(s), env.cellY(s), 0});
+            en.tasks.push_back(std::move(t));
+            ds.environments.push_back(std::move(en));
+            ++used;
+        }
+        return ds;
+    }
+}  // namespace avin::learning

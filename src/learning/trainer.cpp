@@ -1,0 +1,435 @@
+#include "avin/learning/trainer.h"
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "avin/data/dataset.h"
+#include "avin/data/rollout.h"
+#include "avin/grid/atomic_file.h"
+#include "avin/grid/error.h"
+#include "avin/grid/random.h"
+#include "avin/learning/evaluator.h"
+#include "avin/search/grid2d.h"
+#include "model_impl.h"
+
+namespace avin::learning
+{
+    namespace
+    {
+        double processCpuSeconds()
+        {
+            rusage u{};
+            getrusage(RUSAGE_SELF, &u);
+            return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+        }
+
+        struct TaskRef
+        {
+            int env;
+            int task;
+        };
+
+        /** Everything that must match for a checkpoint to be resumed. */
+        std::string fingerprint(const TrainOptions &o)
+        {
+            std::ostringstream s;
+            for (const auto &[k, v] : o.network.describe())
+                s << k << '=' << v << ' ';
+            s << "seed=" << o.seed << " batch=" << o.batchSize << " lr=" << o.learningRate << " schedule=" << o.schedule
+              << " cycle=" << o.cycleEpochs << '/' << o.cycleGrowth << '/' << o.cycleDecay << '/' << o.minLearningRate
+              << " reset=" << o.resetOptimizerOnRestart;
+            return s.str();
+        }
+
+        std::string fmtDuration(double s)
+        {
+            char b[64];
+            if (s < 60)
+                std::snprintf(b, sizeof b, "%.0f s", s);
+            else if (s < 3600)
+                std::snprintf(b, sizeof b, "%.0f min", s / 60);
+            else
+                std::snprintf(b, sizeof b, "%.1f h", s / 3600);
+            return b;
+        }
+    }  // namespace
+
+    double scheduledLearningRate(const TrainOptions &o, int epoch, bool *restart)
+    {
+        if (restart)
+            *restart = false;
+        if (o.schedule == "fixed")
+            return o.learningRate;
+        // Cosine annealing with warm restarts: cycle c has length T_c = ceil(T_0 * growth^c) and starts
+        // at lr_0 * decay^c; within a cycle lr = floor + (lr_c - floor) (1 + cos(pi e / T_c)) / 2.
+        int start = 0;
+        double len = o.cycleEpochs, lr0 = o.learningRate;
+        for (;;)
+        {
+            const int T = static_cast<int>(std::ceil(len - 1e-9));
+            if (epoch < start + T)
+            {
+                const int e = epoch - start;
+                if (restart)
+                    *restart = e == 0 && epoch > 0;
+                const double floor = std::min(o.minLearningRate, lr0);
+                return floor + (lr0 - floor) * 0.5 * (1.0 + std::cos(M_PI * e / T));
+            }
+            start += T;
+            len = T * o.cycleGrowth;
+            lr0 *= o.cycleDecay;
+        }
+    }
+
+    TrainSummary train(const TrainOptions &o)
+    {
+        if (o.schedule != "fixed" && o.schedule != "cyclic")
+            throw InputError("--schedule", "", "'" + o.schedule + "' is not fixed or cyclic");
+        if (o.batchSize < 1 || o.batchSize > 65536)
+            throw InputError("--batch", "", "must be in 1..65536");
+        if (!(o.learningRate > 0) || o.cycleEpochs < 1 || !(o.cycleGrowth >= 1.0) || !(o.cycleDecay > 0))
+            throw InputError("training options", "", "learning rate must be > 0, cycle length >= 1, growth >= 1, decay > 0");
+        if (o.output.empty())
+            throw InputError("--out", "", "an output model path is required");
+        o.network.validate();
+        torch::Device device(torch::kCPU);
+        if (o.device == "cuda")
+        {
+            if (!torch::cuda::is_available())
+                throw InputError("--device", "", "cuda requested but this LibTorch has no CUDA device");
+            device = torch::Device(torch::kCUDA);
+        }
+        else if (o.device != "cpu")
+            throw InputError("--device", "", "'" + o.device + "' is not cpu or cuda");
+        torch::set_num_threads(std::max(1, o.threads));
+
+        const data::Dataset trainSet = data::loadDataset(o.trainSet);
+        if (trainSet.kind == data::DatasetKind::SE2)
+            throw InputError(o.trainSet, "kind", "an SE(2) dataset needs an SE(2) network (AVINSE2)");
+        data::Dataset valSet;
+        if (!o.validationSet.empty())
+            valSet = data::loadDataset(o.validationSet);
+        if (!o.validationSet.empty() && valSet.kind != trainSet.kind)
+            throw InputError(o.validationSet, "kind", "differs from the training set's");
+
+        // Tasks with at least one action, and inverse action frequencies over all expert steps.
+        std::vector<TaskRef> tasks;
+        std::vector<double> counts(8, 0.0);
+        for (int e = 0; e < static_cast<int>(trainSet.environments.size()); ++e)
+            for (int t = 0; t < static_cast<int>(trainSet.environments[e].tasks.size()); ++t)
+            {
+                const auto &path = trainSet.environments[e].tasks[t].path;
+                if (path.size() < 2)
+                    continue;
+                tasks.push_back({e, t});
+                for (int a : data::pathActions(path, trainSet.kind, 1))
+                    counts[static_cast<std::size_t>(a)] += 1;
+            }
+        if (tasks.empty())
+            throw InputError(o.trainSet, "", "no training task has a path of two or more poses");
+        double total = 0;
+        for (double c : counts)
+            total += c;
+        std::vector<float> weights(8);
+        for (int a = 0; a < 8; ++a)
+            weights[a] = counts[a] > 0 ? static_cast<float>(total / (8.0 * counts[a])) : 1.0f;
+        const auto classWeights = torch::tensor(weights).to(device);
+
+        Model model = Model::create(o.network, o.seed);
+        auto impl = model.impl();
+        impl->net->to(device);
+        impl->device = device;
+        impl->net->train();
+        auto makeOptimizer = [&]() {
+            return std::make_unique<torch::optim::RMSprop>(
+                impl->net->parameters(), torch::optim::RMSpropOptions(o.learningRate).eps(1e-6).alpha(0.99));
+        };
+        auto optimizer = makeOptimizer();
+
+        const std::string ckpt = o.checkpoint.empty() ? o.output + ".ckpt" : o.checkpoint;
+        TrainSummary sum;
+        int startEpoch = 0;
+        double cpuBefore = 0, wallBefore = 0;
+        const std::string fp = fingerprint(o);
+        if (o.resume && std::filesystem::exists(ckpt))
+        {
+            torch::serialize::InputArchive a;
+            try
+            {
+                a.load_from(ckpt);
+            }
+            catch (const c10::Error &e)
+            {
+                throw InputError(ckpt, "", std::string("unreadable checkpoint: ") + e.what_without_backtrace());
+            }
+            c10::IValue v;
+            if (!a.try_read("fingerprint", v) || !v.isString())
+                throw InputError(ckpt, "fingerprint", "not an AVIN training checkpoint");
+            if (v.toStringRef() != fp)
+                throw InputError(ckpt, "fingerprint",
+                                 "was written with other options (" + v.toStringRef() + "); now: " + fp +
+                                     ". Use the same options or another --checkpoint");
+            auto loaded = readNetwork(a, ckpt, &o.network);
+            torch::NoGradGuard ng;
+            auto dst = impl->net->named_parameters();
+            for (const auto &p : loaded->net->named_parameters())
+                dst[p.key()].copy_(p.value());
+            torch::serialize::InputArchive oa;
+            a.read("optimizer", oa);
+            optimizer->load(oa);
+            auto readD = [&](const char *k) {
+                c10::IValue x;
+                a.read(k, x);
+                return x.toDouble();
+            };
+            startEpoch = static_cast<int>(readD("epoch"));
+            cpuBefore = readD("cpu_seconds");
+            wallBefore = readD("wall_seconds");
+            sum.bestSuccess = readD("best_success");
+            sum.bestAccuracy = readD("best_accuracy");
+            sum.bestEpoch = static_cast<int>(readD("best_epoch"));
+            std::fprintf(stderr, "resuming %s at epoch %d (%.0f s CPU so far)\n", ckpt.c_str(), startEpoch, cpuBefore);
+        }
+
+        const double cpuStart = processCpuSeconds();
+        const auto wallStart = std::chrono::steady_clock::now();
+        auto cpuNow = [&]() { return cpuBefore + processCpuSeconds() - cpuStart; };
+        auto wallNow = [&]() {
+            return wallBefore + std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
+        };
+        auto lastCheckpoint = std::chrono::steady_clock::now();
+
+        auto saveCheckpoint = [&](int epochsDone) {
+            torch::serialize::OutputArchive a;
+            a.write("fingerprint", c10::IValue(fp));
+            writeNetwork(a, *impl);
+            torch::serialize::OutputArchive oa;
+            optimizer->save(oa);
+            a.write("optimizer", oa);
+            a.write("epoch", c10::IValue(static_cast<double>(epochsDone)));
+            a.write("cpu_seconds", c10::IValue(cpuNow()));
+            a.write("wall_seconds", c10::IValue(wallNow()));
+            a.write("best_success", c10::IValue(sum.bestSuccess));
+            a.write("best_accuracy", c10::IValue(sum.bestAccuracy));
+            a.write("best_epoch", c10::IValue(static_cast<double>(sum.bestEpoch)));
+            std::ostringstream bytes;
+            a.save_to(bytes);
+            writeFileAtomic(ckpt, bytes.str());
+            lastCheckpoint = std::chrono::steady_clock::now();
+        };
+
+        const bool tty = isatty(STDERR_FILENO) != 0;
+        const int S = o.network.mapSize;
+        data::WindowBatch batch;
+        std::vector<std::int64_t> labels;
+        double samplesPerSec = 0;
+        int epoch = startEpoch;
+        double lastLoss = 0, lastAcc = 0;
+
+        auto writeCard = [&](const EvalMetrics *m) {
+            nlohmann::json card;
+            card["format"] = "avin-model-card-1";
+            card["model_file"] = std::filesystem::path(o.output).filename().string();
+            for (const auto &[k, v] : o.network.describe())
+                card["architecture"][k] = v;
+            card["parameters"] = impl->net->parameterCount();
+            card["map_size"] = S;
+            card["dataset"]["train"] = o.trainSet;
+            card["dataset"]["validation"] = o.validationSet;
+            card["dataset"]["kind"] = data::kindName(trainSet.kind);
+            card["dataset"]["seed"] = trainSet.seed;
+            card["dataset"]["train_tasks"] = tasks.size();
+            card["dataset"]["description"] = o.dataDescription;
+            card["training"]["seed"] = o.seed;
+            card["training"]["optimizer"] = "RMSprop(lr, alpha 0.99, eps 1e-6)";
+            card["training"]["batch"] = o.batchSize;
+            card["training"]["learning_rate"] = o.learningRate;
+            card["training"]["schedule"] = o.schedule;
+            if (o.schedule == "cyclic")
+                card["training"]["cycle"] = {{"first_epochs", o.cycleEpochs},
+                                             {"growth", o.cycleGrowth},
+                                             {"decay", o.cycleDecay},
+                                             {"floor", o.minLearningRate},
+                                             {"optimizer_reset", o.resetOptimizerOnRestart}};
+            card["training"]["epochs_done"] = epoch;
+            card["training"]["epoch_limit"] = o.epochs;
+            card["training"]["cpu_budget_s"] = o.cpuBudgetSeconds;
+            card["training"]["cpu_seconds"] = cpuNow();
+            card["training"]["wall_seconds"] = wallNow();
+            card["training"]["threads"] = o.threads;
+            card["training"]["device"] = o.device;
+            card["training"]["samples_per_second"] = samplesPerSec;
+            char host[256] = {0};
+            gethostname(host, sizeof host - 1);
+            card["training"]["machine"] = std::string(host) + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads";
+            card["validation"]["best_epoch"] = sum.bestEpoch;
+            card["validation"]["best_success"] = sum.bestSuccess;
+            card["validation"]["best_accuracy"] = sum.bestAccuracy;
+            card["validation"]["environments"] = o.validationEnvironments;
+            if (m)
+                card["validation"]["last"] = {{"success", m->success}, {"accuracy", m->accuracy},
+                                              {"path_difference", m->pathDifference}};
+            writeFileAtomic(o.output + ".json", card.dump(2) + "\n");
+        };
+
+        auto validate = [&]() -> EvalMetrics {
+            impl->net->eval();
+            EvalOptions eo;
+            eo.timedTasks = 0;
+            eo.maxEnvironments = o.validationEnvironments;
+            eo.threads = o.threads;
+            const auto m = evaluate(model, valSet, eo);
+            impl->net->train();
+            return m;
+        };
+
+        while (epoch < o.epochs)
+        {
+            if (o.cpuBudgetSeconds > 0 && cpuNow() >= o.cpuBudgetSeconds)
+            {
+                sum.stoppedByBudget = true;
+                break;
+            }
+            bool restart = false;
+            const double lr = scheduledLearningRate(o, epoch, &restart);
+            if (restart && o.resetOptimizerOnRestart)
+                optimizer = makeOptimizer();
+            for (auto &g : optimizer->param_groups())
+                static_cast<torch::optim::RMSpropOptions &>(g.options()).lr(lr);
+
+            // One sub-path per training task, in a shuffled order; all randomness of the epoch comes
+            // from (seed, epoch), so a resumed run draws exactly what an uninterrupted one would.
+            grid::Rng rng(grid::Rng::deriveSeed(o.seed, 1000003ULL + static_cast<std::uint64_t>(epoch)));
+            std::vector<std::size_t> order(tasks.size());
+            for (std::size_t i = 0; i < order.size(); ++i)
+                order[i] = i;
+            for (std::size_t i = order.size(); i > 1; --i)
+                std::swap(order[i - 1], order[static_cast<std::size_t>(rng.uniformInt(0, static_cast<std::int64_t>(i)))]);
+            const auto t0 = std::chrono::steady_clock::now();
+            double lossSum = 0, correct = 0;
+            std::size_t seen = 0;
+            for (std::size_t begin = 0; begin < order.size(); begin += static_cast<std::size_t>(o.batchSize))
+            {
+                const std::size_t end = std::min(order.size(), begin + static_cast<std::size_t>(o.batchSize));
+                const int B = static_cast<int>(end - begin);
+                if (batch.batch != B || batch.size != S)
+                    batch.resize(S, B);
+                labels.resize(static_cast<std::size_t>(B));
+                for (int b = 0; b < B; ++b)
+                {
+                    const TaskRef &ref = tasks[order[begin + static_cast<std::size_t>(b)]];
+                    const auto &env = trainSet.environments[static_cast<std::size_t>(ref.env)];
+                    const auto &path = env.tasks[static_cast<std::size_t>(ref.task)].path;
+                    // Sub-path [t1, t2] of length L in 1..H-1 (H = poses), as the authors sample it.
+                    const auto H = static_cast<std::int64_t>(path.size());
+                    const auto L = rng.uniformInt(1, H);
+                    const auto t1 = rng.uniformInt(0, H - L);
+                    const auto t2 = t1 + L;
+                    const auto &p = path[static_cast<std::size_t>(t1)], &q = path[static_cast<std::size_t>(t1 + 1)];
+                    data::fillWindow(env.map, p, path[static_cast<std::size_t>(t2)], false, batch, b);
+                    labels[static_cast<std::size_t>(b)] = search::moveIndex2D(q.x - p.x, q.y - p.y);
+                }
+                auto occ = occupancyTensor(batch, device), goal = goalTensor(batch, device);
+                auto y = torch::from_blob(labels.data(), {B}, torch::kInt64).to(device);
+                optimizer->zero_grad();
+                auto logits = impl->net->forward(occ, goal);
+                auto loss = torch::nn::functional::cross_entropy(
+                    logits, y, torch::nn::functional::CrossEntropyFuncOptions().weight(classWeights));
+                loss.backward();
+                optimizer->step();
+                lossSum += loss.item<double>() * B;
+                correct += (logits.argmax(1) == y).sum().item<double>();
+                seen += static_cast<std::size_t>(B);
+                if (tty && o.progress)
+                {
+                    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                    std::fprintf(stderr, "\r  epoch %d/%d  %5.1f%%  loss %.4f  acc %5.1f%%  %.0f samples/s   ", epoch + 1,
+                                 o.epochs, 100.0 * seen / order.size(), lossSum / seen, 100.0 * correct / seen, seen / el);
+                }
+            }
+            const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            samplesPerSec = seen / std::max(el, 1e-9);
+            lastLoss = lossSum / seen;
+            lastAcc = correct / seen;
+            ++epoch;
+
+            std::string val;
+            const bool validateNow = !o.validationSet.empty() &&
+                                     (epoch % std::max(1, o.validateEvery) == 0 || epoch == o.epochs);
+            EvalMetrics m;
+            if (validateNow)
+            {
+                m = validate();
+                char b[160];
+                std::snprintf(b, sizeof b, "  val success %.1f%% acc %.1f%%", 100 * m.success, 100 * m.accuracy);
+                val = b;
+                if (m.success > sum.bestSuccess || (m.success == sum.bestSuccess && m.accuracy > sum.bestAccuracy))
+                {
+                    sum.bestSuccess = m.success;
+                    sum.bestAccuracy = m.accuracy;
+                    sum.bestEpoch = epoch;
+                    impl->net->eval();
+                    model.save(o.output);
+                    impl->net->train();
+                    writeCard(&m);
+                    val += " (best)";
+                }
+            }
+            else if (o.validationSet.empty())
+            {
+                model.save(o.output);
+                writeCard(nullptr);
+            }
+            // Time left: the smaller of the epoch limit and the CPU budget.
+            const double perEpochCpu = (cpuNow() - cpuBefore) / std::max(1, epoch - startEpoch);
+            double left = perEpochCpu * (o.epochs - epoch) / std::max(1, o.threads);
+            if (o.cpuBudgetSeconds > 0)
+                left = std::min(left, std::max(0.0, o.cpuBudgetSeconds - cpuNow()) / std::max(1, o.threads));
+            if (o.progress)
+                std::fprintf(stderr, "%sepoch %d/%d  lr %.2e  loss %.4f  acc %.1f%%  %.0f samples/s%s  left ~%s\n",
+                             tty ? "\r" : "", epoch, o.epochs, lr, lastLoss, 100 * lastAcc, samplesPerSec, val.c_str(),
+                             fmtDuration(left).c_str());
+            if (std::chrono::duration<double>(std::chrono::steady_clock::now() - lastCheckpoint).count() >=
+                o.checkpointMinutes * 60.0)
+                saveCheckpoint(epoch);
+        }
+        saveCheckpoint(epoch);
+        if (!o.validationSet.empty() && sum.bestEpoch < 0)
+        {
+            // Budget ended before any validation: validate what we have.
+            const auto m = validate();
+            sum.bestSuccess = m.success;
+            sum.bestAccuracy = m.accuracy;
+            sum.bestEpoch = epoch;
+            impl->net->eval();
+            model.save(o.output);
+            writeCard(&m);
+        }
+        sum.epochsDone = epoch;
+        sum.cpuSeconds = cpuNow();
+        sum.wallSeconds = wallNow();
+        sum.samplesPerSecond = samplesPerSec;
+        // Keep the card's training totals current even when the best model came earlier.
+        if (std::filesystem::exists(o.output + ".json"))
+        {
+            std::ifstream in(o.output + ".json");
+            nlohmann::json card = nlohmann::json::parse(in, nullptr, false);
+            if (!card.is_discarded())
+            {
+                card["training"]["epochs_done"] = epoch;
+                card["training"]["cpu_seconds"] = sum.cpuSeconds;
+                card["training"]["wall_seconds"] = sum.wallSeconds;
+                writeFileAtomic(o.output + ".json", card.dump(2) + "\n");
+            }
+        }
+        return sum;
+    }
+}  // namespace avin::learning
