@@ -32,6 +32,20 @@ if(AVIN_BUILD_LEARNING AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/learning)
   target_include_directories(avin_learning PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/learning)
 endif()
 
+if(AVIN_BUILD_OMPL AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ompl)
+  # OMPL exports variables only: wrap them in an interface target.
+  add_library(avin_ompl_deps INTERFACE)
+  target_include_directories(avin_ompl_deps SYSTEM INTERFACE ${OMPL_INCLUDE_DIRS})
+  target_link_libraries(avin_ompl_deps INTERFACE ${OMPL_LIBRARIES} Boost::serialization Boost::filesystem Boost::system)
+  install(TARGETS avin_ompl_deps EXPORT avin_ompl_targets)
+  avin_layer(avin_ompl ompl)
+  target_link_libraries(avin_ompl PUBLIC avin_data avin_ompl_deps PRIVATE fcl)
+  if(TARGET avin_learning)
+    target_link_libraries(avin_ompl PUBLIC avin_learning)
+    target_compile_definitions(avin_ompl PUBLIC AVIN_HAVE_LEARNING=1)
+  endif()
+endif()
+
 # The avin command-line tool.
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(avin ${cli_srcs})

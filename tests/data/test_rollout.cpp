@@ -1,0 +1,137 @@
+#include <gtest/gtest.h>
+
+#include "avin/data/dataset.h"
+#include "avin/data/rollout.h"
+#include "avin/grid/error.h"
+#include "avin/search/grid2d.h"
+
+using namespace avin;
+using namespace avin::data;
+
+TEST(Rollout, WindowIsRobotCentredAndOutsideIsObstacle)
+{
+    auto map = grid::OccupancyGrid::fromAscii(
+        "....\n"
+        "....\n"
+        ".#..\n"
+        "...#\n");
+    WindowBatch w;
+    w.resize(4, 1);
+    fillWindow(map, Pose{0, 0, 0}, Pose{1, 1, 0}, false, w, 0);
+    // Robot at window cell (2, 2): window (r, c) shows world (c - 2, r - 2).
+    const float *o = w.occupancyAt(0);
+    EXPECT_EQ(o[2 * 4 + 2], 0.0f);           // the robot's cell (0,0)
+    EXPECT_EQ(o[0 * 4 + 0], 1.0f);           // world (-2,-2): outside
+    EXPECT_EQ(o[3 * 4 + 3], 1.0f);           // world (1, 1): the '#'
+    EXPECT_EQ(o[2 * 4 + 3], 0.0f);           // world (1, 0)
+    EXPECT_EQ(w.goalAt(0)[3 * 4 + 3], 1.0f);  // goal (1,1)
+    float goalSum = 0;
+    for (int i = 0; i < 16; ++i)
+        goalSum += w.goalAt(0)[i];
+    EXPECT_EQ(goalSum, 1.0f);
+    // A goal outside the window leaves the goal map empty.
+    fillWindow(map, Pose{0, 0, 0}, Pose{3, 3, 0}, false, w, 0);
+    goalSum = 0;
+    for (int i = 0; i < 16; ++i)
+        goalSum += w.goalAt(0)[i];
+    EXPECT_EQ(goalSum, 0.0f);
+    // SE(2): the goal cell carries heading + 1.
+    fillWindow(map, Pose{0, 0, 0}, Pose{1, 0, 5}, true, w, 0);
+    EXPECT_EQ(w.goalAt(0)[2 * 4 + 3], 6.0f);
+}
+
+TEST(Rollout, ExpertPolicySucceedsEverywhereWithOptimalCost)
+{
+    GenerateOptions g;
+    g.size = 16;
+    g.numEnvironments = 10;
+    g.threads = 1;
+    const auto ds = generateDataset(g);
+    std::vector<RolloutTask> tasks;
+    std::vector<std::vector<double>> fields;
+    for (const auto &e : ds.environments)
+        for (const auto &t : e.tasks)
+        {
+            RolloutTask r{&e.map, e.start, t.goal, 2 * static_cast<int>(t.path.size() - 1), t.cost};
+            tasks.push_back(r);
+        }
+    // The expert: greedy descent of the exact cost-to-go field (recomputed from the window's goal).
+    const BatchPolicy expert = [&](WindowBatch &w, std::vector<int> &actions) {
+        for (int b = 0; b < w.batch; ++b)
+        {
+            // Rebuild the task from the window: find the goal cell and the occupancy around the robot.
+            const int S = w.size;
+            grid::OccupancyGrid local(S, S);
+            int gx = -1, gy = -1;
+            for (int r = 0; r < S; ++r)
+                for (int c = 0; c < S; ++c)
+                {
+                    local.set(c, r, w.occupancyAt(b)[r * S + c] > 0.5f);
+                    if (w.goalAt(b)[r * S + c] > 0.5f)
+                        gx = c, gy = r;
+                }
+            ASSERT_GE(gx, 0);
+            const search::Grid2DEnvironment env(local);
+            const auto f = search::costToGoField2D(env, gx, gy);
+            int best = 0;
+            double bestV = 1e18;
+            for (int a = 0; a < 8; ++a)
+            {
+                const int nx = S / 2 + search::MOVE_DX[a], ny = S / 2 + search::MOVE_DY[a];
+                if (!env.moveValid(S / 2, S / 2, a))
+                    continue;
+                const double v = search::moveCost2D(a) + f[ny * S + nx];
+                if (v < bestV - 1e-12)
+                    bestV = v, best = a;
+            }
+            actions[b] = best;
+        }
+    };
+    RolloutOptions o;
+    o.windowSize = 32;  // a window twice the map: the whole world and the goal are always visible
+    const auto res = rollout(tasks, expert, o);
+    for (std::size_t i = 0; i < res.size(); ++i)
+    {
+        ASSERT_TRUE(res[i].success()) << "task " << i << ": " << outcomeName(res[i].outcome);
+        EXPECT_NEAR(res[i].cost, tasks[i].optimalCost, 1e-9);
+    }
+}
+
+TEST(Rollout, CollisionOscillationAndStepLimitEndARollout)
+{
+    auto map = grid::OccupancyGrid::fromAscii(
+        ".....\n"
+        ".....\n"
+        "..#..\n"
+        ".....\n"
+        ".....\n");
+    RolloutOptions o;
+    o.windowSize = 8;
+    auto constant = [](int a) { return [a](WindowBatch &w, std::vector<int> &acts) { acts.assign(w.batch, a); }; };
+    // East from (1,2) runs into the obstacle at (2,2).
+    auto r = rollout({{&map, Pose{1, 2, 0}, Pose{4, 4, 0}, 10, 4}}, constant(0), o);
+    EXPECT_EQ(r[0].outcome, RolloutOutcome::Collision);
+    // Leaving the map is a collision too.
+    r = rollout({{&map, Pose{4, 0, 0}, Pose{0, 4, 0}, 10, 4}}, constant(0), o);
+    EXPECT_EQ(r[0].outcome, RolloutOutcome::Collision);
+    // Cutting a corner: the diagonal target is free but one orthogonal neighbour is not.
+    auto corner = grid::OccupancyGrid::fromAscii(
+        "...\n"
+        "#..\n"
+        "...\n");
+    r = rollout({{&corner, Pose{0, 0, 0}, Pose{2, 2, 0}, 10, 3}}, constant(1), o);  // NE from (0,0): (0,1) is '#'
+    EXPECT_EQ(r[0].outcome, RolloutOutcome::Collision);
+    // Alternating E/W oscillates.
+    int flip = 0;
+    BatchPolicy osc = [&](WindowBatch &w, std::vector<int> &acts) { acts.assign(w.batch, (flip++ % 2) ? 4 : 0); };
+    r = rollout({{&map, Pose{0, 0, 0}, Pose{4, 4, 0}, 10, 4}}, osc, o);
+    EXPECT_EQ(r[0].outcome, RolloutOutcome::Oscillation);
+    // North from (0,0) towards (0,4) with a limit of 3 steps.
+    r = rollout({{&map, Pose{0, 0, 0}, Pose{0, 4, 0}, 3, 4}}, constant(2), o);
+    EXPECT_EQ(r[0].outcome, RolloutOutcome::StepLimit);
+    r = rollout({{&map, Pose{0, 0, 0}, Pose{0, 4, 0}, 4, 4}}, constant(2), o);
+    EXPECT_EQ(r[0].outcome, RolloutOutcome::Success);
+    EXPECT_EQ(r[0].path.size(), 5u);
+    // A policy answering an impossible action is an error, not a silent wrong result.
+    EXPECT_THROW(rollout({{&map, Pose{0, 0, 0}, Pose{0, 4, 0}, 4, 4}}, constant(9), o), avin::Error);
+}
