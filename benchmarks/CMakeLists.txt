@@ -1,0 +1,9 @@
+# Google Benchmark programs. find_package(benchmark) is done at the top level.
+# Run them from a Release build: timings of a Debug or sanitizer build mean nothing.
+
+# Search layer: our A* (2D grid, SE(2) lattice) against boost::astar_search on the same queries.
+# Boost.Graph is header-only; Boost_INCLUDE_DIRS comes from the top-level find_package(Boost).
+add_executable(bench_search bench_search.cpp)
+target_link_libraries(bench_search PRIVATE avin_search benchmark::benchmark)
+target_include_directories(bench_search SYSTEM PRIVATE ${Boost_INCLUDE_DIRS})
+target_compile_options(bench_search PRIVATE ${AVIN_WARNINGS})
