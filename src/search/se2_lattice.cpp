@@ -75,6 +75,13 @@ namespace avin::search
                                                  std::shared_ptr<const SE2LatticeGeometry> geometry)
       : geom_(std::move(geometry)), width_(grid.width()), height_(grid.height()), nh_(geom_->numHeadings())
     {
+        // The lattice works in cells of the geometry's resolution. A metric map at another resolution
+        // would silently be planned at the wrong scale: resample it first. Unit-resolution grids
+        // (generators, ASCII maps) count as "already in cells".
+        if (grid.resolution() != 1.0 && std::abs(grid.resolution() - geom_->resolution()) > 1e-9 * geom_->resolution())
+            throw InputError("SE2LatticeEnvironment: the map has " + std::to_string(grid.resolution()) +
+                             " m cells but the footprint lattice " + std::to_string(geom_->resolution()) +
+                             " m cells; resample the map (OccupancyGrid::resampled) first");
         if (static_cast<long long>(width_) * height_ * nh_ > (1LL << 30))
             throw InputError("SE2LatticeEnvironment: " + std::to_string(width_) + "x" + std::to_string(height_) + "x" +
                              std::to_string(nh_) + " states exceed the 2^30 limit");
@@ -103,7 +110,14 @@ namespace avin::search
             }
     }
 
-    grid::OccupancyGrid SE2LatticeEnvironment::anyHeadingFreeGrid() const
+    const grid::OccupancyGrid &SE2LatticeEnvironment::anyHeadingFreeGrid() const
+    {
+        // Goal-independent, so computed once per environment (thread-safe) and shared by copies.
+        std::call_once(anyHeadingCache_->once, [this]() { anyHeadingCache_->grid = computeAnyHeadingFreeGrid(); });
+        return anyHeadingCache_->grid;
+    }
+
+    grid::OccupancyGrid SE2LatticeEnvironment::computeAnyHeadingFreeGrid() const
     {
         grid::OccupancyGrid g(width_, height_);
         for (int iy = 0; iy < height_; ++iy)

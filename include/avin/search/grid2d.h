@@ -76,6 +76,8 @@ namespace avin::search
         {
             const int ix = s % width_, iy = s / width_;
             const int p = padded(ix, iy);
+            if (blocked_[p])
+                return;  // an occupied cell has no moves (e.g. a search started inside an obstacle)
             for (int a = 0; a < NUM_MOVES_2D; ++a)
             {
                 if (blocked_[p + offset_[a]])

@@ -14,6 +14,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -101,7 +102,9 @@ namespace avin::search
         std::vector<std::vector<grid::CellOffset>> swept_;
     };
 
-    /** The lattice over one map. State id = ((iy * width + ix) * numHeadings + h). */
+    /** The lattice over one map. State id = ((iy * width + ix) * numHeadings + h).
+     *  The map must be at the geometry's resolution (or unitless, resolution 1); its origin is ignored:
+     *  the lattice speaks cells and heading indices. */
     class SE2LatticeEnvironment
     {
     public:
@@ -200,10 +203,12 @@ namespace avin::search
             }
         }
 
-        /** Cells where at least one heading is a valid pose (the relaxed 2D space of the SE(2) lattice). */
-        grid::OccupancyGrid anyHeadingFreeGrid() const;
+        /** Cells where at least one heading is a valid pose (the relaxed 2D space of the SE(2) lattice).
+         *  Computed on first use, once per environment. */
+        const grid::OccupancyGrid &anyHeadingFreeGrid() const;
 
     private:
+        grid::OccupancyGrid computeAnyHeadingFreeGrid() const;
         int padded(int ix, int iy) const
         {
             return (iy + margin_) * pw_ + (ix + margin_);
@@ -227,6 +232,12 @@ namespace avin::search
         std::vector<int> offsets_;           // linear offsets into blocked_, all tables concatenated
         std::vector<int> poseStart_;         // [nh + 1] ranges into offsets_
         std::vector<int> sweptStart_;        // [nh * NUM_ACTIONS_SE2 + 1]
+        struct AnyHeadingCache
+        {
+            std::once_flag once;
+            grid::OccupancyGrid grid;
+        };
+        std::shared_ptr<AnyHeadingCache> anyHeadingCache_{std::make_shared<AnyHeadingCache>()};
     };
 
     /** Admissible, consistent heuristics for the SE(2) lattice (all in cells). */
@@ -243,6 +254,7 @@ namespace avin::search
         };
         /** Builds the heuristic for a goal pose; the Dijkstra kinds run one 2D Dijkstra over the map. */
         SE2Heuristic(const SE2LatticeEnvironment &env, int goalX, int goalY, int goalHeading, Kind kind);
+        SE2Heuristic(const SE2LatticeEnvironment &&, int, int, int, Kind) = delete;  // would dangle
 
         double operator()(int s) const
         {
