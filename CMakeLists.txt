@@ -77,3 +77,9 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/avin_omplConfigVers
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/avin_omplConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/avin_omplConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/avin_ompl)
+
+# --- demos: small programs a user copies from ---
+if(TARGET avin_ompl)
+  add_executable(plan_lattice demos/plan_lattice.cpp)
+  target_link_libraries(plan_lattice PRIVATE avin_ompl)
+endif()

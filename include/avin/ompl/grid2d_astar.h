@@ -1,0 +1,104 @@
+#pragma once
+// Grid2DAStar: 8-connected A* on the 2D grid world, as an OMPL planner.
+#include <atomic>
+#include <memory>
+#include <vector>
+
+#include <ompl/base/Planner.h>
+
+#include "avin/ompl/grid2d_problem.h"
+#include "avin/search/astar.h"
+#include "avin/search/grid2d.h"
+
+namespace avin::planning
+{
+    /**
+       @anchor gGrid2DAStar
+       @par Short description
+       A* with the octile heuristic on the 8-connected grid of cell centres (moves cost 1 and sqrt(2)
+       cells; no corner cutting unless `corner_cutting` is set). The state space is
+       RealVectorStateSpace(2) (Grid2DProblem). The start and goal are joined to the centres of
+       their cells by straight motions checked with the SpaceInformation's motion validator. When the
+       goal is unreachable (or the termination condition stops the search), the path to the expanded
+       cell nearest to the goal state is an approximate solution.
+
+       Goals: GoalState, or a GoalSampleableRegion (one valid sampled goal state is the target).
+       The grid comes from the constructor, setGrid(), or the validity checker when it is a
+       GridValidityChecker. `corner_cutting` should match the problem's GridMotionValidator
+       (a mismatch is logged: with corner cutting on and the validator strict, paths may fail
+       PathGeometric::check()).
+
+       @par External documentation
+       P. E. Hart, N. J. Nilsson, B. Raphael, A Formal Basis for the Heuristic Determination of
+       Minimum Cost Paths, IEEE TSSC 4(2), 1968.
+    */
+    /** \brief 8-connected grid A* */
+    class Grid2DAStar : public ompl::base::Planner
+    {
+    public:
+        /** \brief Constructor; @p grid may be null (then taken from the validity checker). */
+        explicit Grid2DAStar(const ompl::base::SpaceInformationPtr &si, GridPtr grid = nullptr);
+        ~Grid2DAStar() override;
+
+        using Planner::solve;
+        ompl::base::PlannerStatus solve(const ompl::base::PlannerTerminationCondition &ptc) override;
+        void clear() override;
+        void setup() override;
+        void getPlannerData(ompl::base::PlannerData &data) const override;
+        void setProblemDefinition(const ompl::base::ProblemDefinitionPtr &pdef) override;
+
+        /** \brief The grid to plan on (in the frame of the state space). Takes effect at setup(). */
+        void setGrid(GridPtr grid);
+        const GridPtr &getGrid() const
+        {
+            return grid_;
+        }
+        /** \brief Allow diagonal moves past occupied corners. */
+        void setCornerCutting(bool allow);
+        bool getCornerCutting() const
+        {
+            return cornerCutting_;
+        }
+        /** \brief Weighted A*: f = g + weight * h, weight >= 1. @throws std::invalid_argument otherwise. */
+        void setWeight(double weight);
+        double getWeight() const
+        {
+            return weight_;
+        }
+        /** \brief Cells expanded by the last solve() (live while it runs). */
+        std::size_t getExpansions() const
+        {
+            return expansions_.load(std::memory_order_relaxed);
+        }
+        /** \brief Seconds spent in the A* search of the last solve(). */
+        double getSearchTime() const
+        {
+            return searchTime_.load(std::memory_order_relaxed);
+        }
+
+    protected:
+        ompl::base::PlannerStatus solveImpl(const ompl::base::PlannerTerminationCondition &ptc);
+        /** \brief Nearest free cell joined to @p state by a valid motion (the cell and its 8 neighbours). */
+        bool findAnchor(const ompl::base::State *state, bool fromState, int &ix, int &iy, bool &exact,
+                        bool &anyFree) const;
+        void freeMemory();
+
+        GridPtr givenGrid_;
+        GridPtr grid_;
+        LatticeFrame frame_;
+        std::unique_ptr<search::Grid2DEnvironment> env_;
+        std::unique_ptr<search::AStar<search::Grid2DEnvironment>> astar_;
+        bool cornerCutting_{false};
+        double weight_{1.0};
+        std::string setupError_;
+
+        ompl::base::State *sampledGoal_{nullptr};
+        std::vector<ompl::base::State *> solution_;
+        bool solutionExact_{false};
+        std::atomic<std::size_t> expansions_{0};
+        std::atomic<double> searchTime_{0.0};
+    };
+
+    /** \brief Shared pointer to a Grid2DAStar. */
+    using Grid2DAStarPtr = std::shared_ptr<Grid2DAStar>;
+}  // namespace avin::planning

@@ -1,0 +1,368 @@
+#include "avin/ompl/lattice_astar.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/String.h>
+
+#include "avin/ompl/footprint_validity_checker.h"
+#include "planner_common.h"
+
+namespace avin::planning
+{
+    namespace ob = ompl::base;
+
+    LatticeAStar::LatticeAStar(const ob::SpaceInformationPtr &si, FootprintWorldPtr world)
+      : ob::Planner(si, "LatticeAStar")
+      , givenWorld_(std::move(world))
+      , latticeCost_(std::numeric_limits<double>::quiet_NaN())
+    {
+        specs_.recognizedGoal = ob::GOAL_SAMPLEABLE_REGION;
+        specs_.approximateSolutions = true;
+        specs_.optimizingPaths = true;  // optimal on the lattice (weight 1)
+        specs_.directed = true;
+
+        declareParam<std::string>("heuristic", this, &LatticeAStar::setHeuristic, &LatticeAStar::getHeuristic,
+                                  "zero,octile,octile_turn,dijkstra2d,dijkstra2d_turn");
+        declareParam<double>("weight", this, &LatticeAStar::setWeight, &LatticeAStar::getWeight, "1.:0.1:10.");
+
+        addPlannerProgressProperty("expansions INTEGER", [this] { return std::to_string(getExpansions()); });
+        addPlannerProgressProperty("search time REAL", [this] { return ompl::toString(getSearchTime()); });
+        addPlannerProgressProperty("heuristic time REAL", [this] { return ompl::toString(getHeuristicTime()); });
+    }
+
+    LatticeAStar::~LatticeAStar()
+    {
+        freeMemory();
+        if (sampledGoal_ != nullptr)
+            si_->freeState(sampledGoal_);
+    }
+
+    void LatticeAStar::setWorld(FootprintWorldPtr world)
+    {
+        givenWorld_ = std::move(world);
+        setup_ = false;  // the lattice changes: setup() must run again
+    }
+
+    void LatticeAStar::setHeuristic(const std::string &name)
+    {
+        try
+        {
+            heuristic_ = search::SE2Heuristic::parse(name);
+        }
+        catch (const std::exception &e)
+        {
+            // std::invalid_argument: what OMPL's SpecificParam::setValue turns into "return false".
+            throw std::invalid_argument(e.what());
+        }
+    }
+
+    std::string LatticeAStar::getHeuristic() const
+    {
+        return search::SE2Heuristic::name(heuristic_);
+    }
+
+    void LatticeAStar::setWeight(double weight)
+    {
+        if (!std::isfinite(weight) || weight < 1.0)
+            throw std::invalid_argument("LatticeAStar: weight must be finite and >= 1, got " + ompl::toString(weight));
+        weight_ = weight;
+    }
+
+    void LatticeAStar::setup()
+    {
+        Planner::setup();
+        setupError_.clear();
+        world_ = givenWorld_;
+        if (!world_)
+        {
+            const auto checker = std::dynamic_pointer_cast<FootprintValidityChecker>(si_->getStateValidityChecker());
+            if (checker)
+                world_ = checker->world();
+        }
+        if (!world_)
+            setupError_ =
+                "no FootprintWorld: give one to the constructor or setWorld(), or use a "
+                "FootprintValidityChecker (FootprintProblem)";
+        else if (si_->getStateSpace()->getType() != ob::STATE_SPACE_SE2)
+            setupError_ = "the state space must be an SE2StateSpace";
+        if (!setupError_.empty())
+        {
+            // Not thrown: Benchmark calls setup() outside its try block; solve() reports CRASH.
+            OMPL_ERROR("%s: %s", getName().c_str(), setupError_.c_str());
+            astar_.reset();
+            return;
+        }
+        const auto *space = si_->getStateSpace()->as<ob::CompoundStateSpace>();
+        if (std::abs(space->getSubspaceWeight(1) - world_->wheelRadius()) > 1e-9 * world_->wheelRadius())
+            OMPL_WARN(
+                "%s: the SO(2) weight of the state space (%g) is not the wheel radius (%g): path lengths will "
+                "differ from lattice costs",
+                getName().c_str(), space->getSubspaceWeight(1), world_->wheelRadius());
+        if (!astar_ || &astar_->environment() != world_->lattice.get())
+            astar_ = std::make_unique<search::AStar<search::SE2LatticeEnvironment>>(*world_->lattice);
+    }
+
+    void LatticeAStar::freeMemory()
+    {
+        for (auto *s : solution_)
+            si_->freeState(s);
+        solution_.clear();
+        latticePath_.clear();
+        solutionExact_ = false;
+    }
+
+    void LatticeAStar::clear()
+    {
+        Planner::clear();
+        freeMemory();
+        if (sampledGoal_ != nullptr)
+        {
+            si_->freeState(sampledGoal_);
+            sampledGoal_ = nullptr;
+        }
+        expansions_ = 0;
+        generated_ = 0;
+        searchTime_ = 0.0;
+        heuristicTime_ = 0.0;
+        latticeCost_ = std::numeric_limits<double>::quiet_NaN();
+    }
+
+    void LatticeAStar::setProblemDefinition(const ob::ProblemDefinitionPtr &pdef)
+    {
+        Planner::setProblemDefinition(pdef);
+        if (sampledGoal_ != nullptr)
+        {
+            si_->freeState(sampledGoal_);
+            sampledGoal_ = nullptr;
+        }
+    }
+
+    bool LatticeAStar::findAnchor(const ob::State *state, bool fromState, LatticePose &pose, bool &exact,
+                                  bool &anyValidPose) const
+    {
+        const LatticeFrame &frame = world_->frame;
+        const auto &env = *world_->lattice;
+        const LatticePose c = frame.nearestPose(state);
+        struct Candidate
+        {
+            double distance;
+            LatticePose pose;
+        };
+        std::vector<Candidate> candidates;
+        ob::State *tmp = si_->allocState();
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx)
+                for (int dh = -1; dh <= 1; ++dh)
+                {
+                    const LatticePose p{c.ix + dx, c.iy + dy, frame.wrapHeading(c.heading + dh)};
+                    if (!env.inBounds(p.ix, p.iy))
+                        continue;
+                    frame.toState(p, tmp);
+                    candidates.push_back({si_->distance(state, tmp), p});
+                }
+        std::stable_sort(candidates.begin(), candidates.end(),
+                         [](const Candidate &a, const Candidate &b) { return a.distance < b.distance; });
+        anyValidPose = false;
+        exact = false;
+        bool found = false;
+        for (const auto &cand : candidates)
+        {
+            if (!env.poseValid(cand.pose.ix, cand.pose.iy, cand.pose.heading))
+                continue;
+            if (!anyValidPose)
+            {
+                anyValidPose = true;
+                pose = cand.pose;  // the fallback target when nothing connects
+            }
+            if (cand.distance <= detail::SAME_STATE_DISTANCE)
+            {
+                pose = cand.pose;
+                exact = true;
+                found = true;
+                break;
+            }
+            frame.toState(cand.pose, tmp);
+            if (fromState ? si_->checkMotion(state, tmp) : si_->checkMotion(tmp, state))
+            {
+                pose = cand.pose;
+                found = true;
+                break;
+            }
+        }
+        si_->freeState(tmp);
+        return found;
+    }
+
+    ob::PlannerStatus LatticeAStar::solve(const ob::PlannerTerminationCondition &ptc)
+    {
+        try
+        {
+            return solveImpl(ptc);
+        }
+        catch (const std::exception &e)
+        {
+            OMPL_ERROR("%s: %s", getName().c_str(), e.what());
+        }
+        catch (...)
+        {
+            OMPL_ERROR("%s: unknown exception", getName().c_str());
+        }
+        freeMemory();
+        return ob::PlannerStatus::CRASH;
+    }
+
+    ob::PlannerStatus LatticeAStar::solveImpl(const ob::PlannerTerminationCondition &ptc)
+    {
+        checkValidity();
+        freeMemory();
+        if (!astar_)
+        {
+            OMPL_ERROR("%s: not configured: %s", getName().c_str(), setupError_.c_str());
+            return ob::PlannerStatus::CRASH;
+        }
+        const ob::Goal *goal = pdef_->getGoal().get();
+        const ob::State *target = nullptr;
+        switch (detail::targetState(getName(), si_, goal, sampledGoal_, target))
+        {
+            case detail::GoalLookup::Unrecognized:
+                return ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
+            case detail::GoalLookup::Invalid:
+                return ob::PlannerStatus::INVALID_GOAL;
+            case detail::GoalLookup::Found:
+                break;
+        }
+        const ob::State *start = detail::firstValidStart(getName(), si_, pdef_);
+        if (start == nullptr)
+            return ob::PlannerStatus::INVALID_START;
+
+        const auto &env = *world_->lattice;
+        const LatticeFrame &frame = world_->frame;
+        LatticePose sp, gp;
+        bool startExact = false, goalExact = false, anyValid = false;
+        if (!findAnchor(start, true, sp, startExact, anyValid))
+        {
+            OMPL_ERROR(
+                "%s: no valid lattice pose within one cell and one heading of the start is reachable by a "
+                "valid motion",
+                getName().c_str());
+            return ob::PlannerStatus::INVALID_START;
+        }
+        const bool goalConnects = findAnchor(target, false, gp, goalExact, anyValid);
+        if (!goalConnects && !anyValid)
+        {
+            OMPL_ERROR("%s: no valid lattice pose within one cell and one heading of the goal", getName().c_str());
+            return ob::PlannerStatus::INVALID_GOAL;
+        }
+        if (!goalConnects)
+            OMPL_WARN("%s: the goal cannot be reached from a nearby lattice pose: the solution will be approximate",
+                      getName().c_str());
+        if (ptc)
+            return ob::PlannerStatus::TIMEOUT;
+
+        const auto t0 = std::chrono::steady_clock::now();
+        const search::SE2Heuristic h(env, gp.ix, gp.iy, gp.heading, heuristic_);
+        heuristicTime_ = detail::secondsSince(t0);
+
+        const int startId = env.stateId(sp.ix, sp.iy, sp.heading);
+        const int goalId = env.stateId(gp.ix, gp.iy, gp.heading);
+        // Closest expanded pose to the target state: the end of an approximate solution. The SE(2)
+        // distance (|dxy| + wheelRadius * |dyaw|) is evaluated here directly, per heading from a table:
+        // a call through OMPL's state space per expansion would cost as much as the expansion itself.
+        double tx, ty, tyaw;
+        LatticeFrame::readSE2(target, tx, ty, tyaw);
+        const double yawWeight = si_->getStateSpace()->as<ob::CompoundStateSpace>()->getSubspaceWeight(1);
+        std::vector<double> turnDistance(static_cast<std::size_t>(env.numHeadings()));
+        for (int k = 0; k < env.numHeadings(); ++k)
+            turnDistance[k] = yawWeight * std::abs(LatticeFrame::normalizeYaw(frame.headingYaw(k) - tyaw));
+        int best = startId;
+        double bestDistance = std::numeric_limits<double>::infinity();
+        std::size_t popped = 0;
+        auto isGoal = [&](int s)
+        {
+            expansions_.store(++popped, std::memory_order_relaxed);
+            if (s == goalId)
+                return true;
+            double x, y;
+            frame.cellCenter(env.cellX(s), env.cellY(s), x, y);
+            const double d = std::sqrt((x - tx) * (x - tx) + (y - ty) * (y - ty)) + turnDistance[env.heading(s)];
+            if (d < bestDistance)
+            {
+                bestDistance = d;
+                best = s;
+            }
+            return false;
+        };
+        search::SearchOptions options;
+        options.weight = weight_;
+        options.checkInterval = detail::CHECK_INTERVAL;
+        options.stop = [&ptc] { return ptc(); };
+        OMPL_DEBUG("%s: lattice A* from (%d, %d, %d) to (%d, %d, %d), heuristic %s, weight %g", getName().c_str(),
+                   sp.ix, sp.iy, sp.heading, gp.ix, gp.iy, gp.heading, getHeuristic().c_str(), weight_);
+        const auto t1 = std::chrono::steady_clock::now();
+        const search::SearchResult result = astar_->solve(startId, isGoal, h, options);
+        searchTime_ = detail::secondsSince(t1);
+        expansions_ = result.stats.expansions;
+        generated_ = result.stats.generated;
+
+        const bool reached = result.found;
+        const std::vector<int> ids = reached ? result.path : astar_->pathTo(best);
+        if (ids.empty())
+            return result.stopped ? ob::PlannerStatus::TIMEOUT : ob::PlannerStatus::APPROXIMATE_SOLUTION;
+        latticeCost_ = frame.toMetres(astar_->cost(ids.back()));
+
+        // The path: exact start, lattice poses, exact goal (lattice end poses equal to the given
+        // states are replaced by them, so the path starts and ends exactly where asked).
+        auto path = std::make_shared<ompl::geometric::PathGeometric>(si_);
+        path->append(start);
+        for (const int s : ids)
+            latticePath_.push_back({env.cellX(s), env.cellY(s), env.heading(s)});
+        const bool appendGoal = reached && goalConnects;
+        ob::State *tmp = si_->allocState();
+        for (std::size_t i = startExact ? 1 : 0; i < ids.size(); ++i)
+        {
+            if (appendGoal && goalExact && i + 1 == ids.size())
+                continue;  // the goal state itself is appended below
+            frame.toState(latticePath_[i], tmp);
+            path->append(tmp);
+        }
+        si_->freeState(tmp);
+        if (appendGoal)
+            path->append(target);
+
+        double distance = 0.0;
+        const bool satisfied = goal->isSatisfied(path->getState(path->getStateCount() - 1), &distance);
+        const bool approximate = !(appendGoal && satisfied);
+        for (std::size_t i = 0; i < path->getStateCount(); ++i)
+            solution_.push_back(si_->cloneState(path->getState(i)));
+        solutionExact_ = !approximate;
+        pdef_->addSolutionPath(path, approximate, approximate ? distance : 0.0, getName());
+        OMPL_INFORM(
+            "%s: %s solution with %zu states, length %.4f m, %zu expansions (%.3f ms search, %.3f ms heuristic)",
+            getName().c_str(), approximate ? "approximate" : "exact", path->getStateCount(), path->length(),
+            result.stats.expansions, 1e3 * getSearchTime(), 1e3 * getHeuristicTime());
+        return {true, approximate};
+    }
+
+    void LatticeAStar::getPlannerData(ob::PlannerData &data) const
+    {
+        Planner::getPlannerData(data);
+        data.properties["generated INTEGER"] = std::to_string(generated_);
+        const double cost = getLatticeCost();
+        if (std::isfinite(cost))
+            data.properties["lattice cost REAL"] = ompl::toString(cost);
+        if (solution_.empty())
+            return;
+        data.addStartVertex(ob::PlannerDataVertex(solution_.front()));
+        for (std::size_t i = 1; i < solution_.size(); ++i)
+            data.addEdge(ob::PlannerDataVertex(solution_[i - 1]), ob::PlannerDataVertex(solution_[i]),
+                         ob::PlannerDataEdge(), ob::Cost(si_->distance(solution_[i - 1], solution_[i])));
+        if (solutionExact_)
+            data.markGoalState(solution_.back());
+    }
+}  // namespace avin::planning
