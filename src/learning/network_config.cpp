@@ -1,0 +1,300 @@
+// NetworkConfig: defaults from the paper (and, where it is silent, the authors' code), validation
+// and a flat string description. No Torch here: this file compiles in a second.
+#include "avin/learning/network_config.h"
+
+#include <algorithm>
+#include <cctype>
+#include <limits>
+#include <sstream>
+
+#include "avin/grid/error.h"
+
+namespace avin::learning
+{
+    namespace
+    {
+        const char *const SOURCE = "network config";
+
+        [[noreturn]] void fail(const std::string &field, const std::string &what)
+        {
+            throw InputError(SOURCE, field, what);
+        }
+
+        void checkRange(const std::string &field, int value, int lo, int hi)
+        {
+            if (value < lo || value > hi)
+                fail(field, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+                                std::to_string(value));
+        }
+
+        std::string upper(std::string text)
+        {
+            std::transform(text.begin(), text.end(), text.begin(),
+                           [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+            return text;
+        }
+
+        int parseInt(const std::string &field, const std::string &text)
+        {
+            // Strict: the whole string must be a decimal integer that fits an int.
+            if (text.empty() || text.size() > 12)
+                fail(field, "expected an integer, got '" + text + "'");
+            std::size_t i = (text[0] == '-' || text[0] == '+') ? 1 : 0;
+            if (i == text.size())
+                fail(field, "expected an integer, got '" + text + "'");
+            long long value = 0;
+            for (; i < text.size(); ++i)
+            {
+                if (!std::isdigit(static_cast<unsigned char>(text[i])))
+                    fail(field, "expected an integer, got '" + text + "'");
+                value = value * 10 + (text[i] - '0');
+            }
+            if (text[0] == '-')
+                value = -value;
+            if (value < std::numeric_limits<int>::min() || value > std::numeric_limits<int>::max())
+                fail(field, "integer out of range: '" + text + "'");
+            return static_cast<int>(value);
+        }
+
+        bool parseBool(const std::string &field, const std::string &text)
+        {
+            if (text == "true" || text == "1")
+                return true;
+            if (text == "false" || text == "0")
+                return false;
+            fail(field, "expected true or false, got '" + text + "'");
+        }
+
+        std::vector<int> parseIntList(const std::string &field, const std::string &text)
+        {
+            std::vector<int> values;
+            std::stringstream stream(text);
+            std::string item;
+            while (std::getline(stream, item, ','))
+            {
+                values.push_back(parseInt(field, item));
+                if (values.size() > static_cast<std::size_t>(NetworkConfig::MAX_LEVELS))
+                    fail(field, "more than " + std::to_string(NetworkConfig::MAX_LEVELS) + " entries");
+            }
+            if (values.empty())
+                fail(field, "empty list");
+            return values;
+        }
+
+        std::string joinInts(const std::vector<int> &values)
+        {
+            std::string text;
+            for (std::size_t i = 0; i < values.size(); ++i)
+                text += (i ? "," : "") + std::to_string(values[i]);
+            return text;
+        }
+
+        /// VIN's K for an n x n map in the authors' code: k_values = {8:10, 16:20, 32:40, 64:80,
+        /// 128:160}, i.e. 1.25 n (Tamar: 10 / 20 / 36 for 8 / 16 / 28).
+        int vinIterations(int side)
+        {
+            return std::max(1, (5 * side) / 4);
+        }
+
+        /// The paper's reward features per level: 1 / 2 / 6, Level-4: 10; further levels 10.
+        std::vector<int> paperLevelFeatures(int levels)
+        {
+            std::vector<int> features{1, 2, 6, 10};
+            // Clamp: levels may come from an untrusted file; validate() rejects it later.
+            features.resize(static_cast<std::size_t>(std::clamp(levels, 1, NetworkConfig::MAX_LEVELS)), 10);
+            return features;
+        }
+    }  // namespace
+
+    std::string archName(NetworkConfig::Arch arch)
+    {
+        switch (arch)
+        {
+            case NetworkConfig::Arch::VIN:
+                return "VIN";
+            case NetworkConfig::Arch::HVIN:
+                return "HVIN";
+            case NetworkConfig::Arch::AVIN2D:
+                return "AVIN2D";
+        }
+        fail("arch", "unknown architecture value " + std::to_string(static_cast<int>(arch)));
+    }
+
+    NetworkConfig::Arch parseArch(const std::string &name)
+    {
+        const std::string key = upper(name);
+        if (key == "VIN")
+            return NetworkConfig::Arch::VIN;
+        if (key == "HVIN")
+            return NetworkConfig::Arch::HVIN;
+        if (key == "AVIN2D" || key == "AVIN-2D" || key == "AVIN")
+            return NetworkConfig::Arch::AVIN2D;
+        fail("arch", "unknown architecture '" + name + "' (expected VIN, HVIN or AVIN2D)");
+    }
+
+    namespace
+    {
+        /// The paper's defaults, not validated (fromDescription() may override fields first).
+        NetworkConfig paperDefaults(NetworkConfig::Arch arch, int mapSize, int levels)
+        {
+            using Arch = NetworkConfig::Arch;
+            NetworkConfig config;
+            config.arch = arch;
+            config.mapSize = mapSize;
+            if (levels == 0)
+                levels = arch == Arch::VIN ? 1 : (mapSize >= 128 ? 4 : 3);
+            config.levels = levels;
+            config.levelFeatures = paperLevelFeatures(levels);
+            // Compute K only from sizes that make sense; validate() reports the rest.
+            const bool sizesOk = mapSize > 0 && levels > 0 && levels <= NetworkConfig::MAX_LEVELS;
+            const int coarseSide = sizesOk ? (mapSize >> (levels - 1)) : 0;
+            switch (arch)
+            {
+                case Arch::VIN:
+                    config.K = sizesOk ? vinIterations(mapSize) : 1;
+                    break;
+                case Arch::HVIN:
+                    config.K = sizesOk ? vinIterations(coarseSide) : 1;
+                    break;
+                case Arch::AVIN2D:
+                    // 1.5 x VIN's K for an s x s map (authors: int(1.5 * k_values[s])).
+                    config.K = sizesOk ? std::max(1, (3 * vinIterations(coarseSide)) / 2) : 1;
+                    break;
+            }
+            return config;
+        }
+    }  // namespace
+
+    NetworkConfig NetworkConfig::defaults(Arch arch, int mapSize, int levels)
+    {
+        NetworkConfig config = paperDefaults(arch, mapSize, levels);
+        config.validate();
+        return config;
+    }
+
+    int NetworkConfig::levelSize() const
+    {
+        if (arch == Arch::AVIN2D && levels >= 1 && levels <= MAX_LEVELS)
+            return mapSize >> (levels - 1);
+        return mapSize;
+    }
+
+    void NetworkConfig::validate() const
+    {
+        archName(arch);  // rejects out-of-range enum values
+        checkRange("map_size", mapSize, 4, MAX_MAP_SIZE);
+        checkRange("k", K, 1, MAX_K);
+        checkRange("features", features, 1, MAX_FEATURES);
+        checkRange("q_channels", qChannels, 1, 64);
+        if (numActions != 8)
+            fail("actions", "the 2D networks have 8 actions (the eight neighbours), got " + std::to_string(numActions));
+        if (mapSize % 2 != 0)
+            fail("map_size", "must be even (the robot sits at cell S/2), got " + std::to_string(mapSize));
+        switch (arch)
+        {
+            case Arch::VIN:
+                if (levels != 1)
+                    fail("levels", "VIN has exactly 1 level, got " + std::to_string(levels));
+                break;
+            case Arch::HVIN:
+            {
+                checkRange("levels", levels, 2, MAX_LEVELS);
+                const int factor = 1 << (levels - 1);
+                if (mapSize % factor != 0 || mapSize / factor < 2)
+                    fail("map_size", "HVIN with " + std::to_string(levels) +
+                                         " levels needs S to be a multiple of 2^(levels-1) = " + std::to_string(factor) +
+                                         " with a coarsest side of at least 2 cells, got " + std::to_string(mapSize));
+                checkRange("refine_iterations", refineIterations, 0, MAX_K);
+                break;
+            }
+            case Arch::AVIN2D:
+            {
+                checkRange("levels", levels, 2, MAX_LEVELS);
+                // s = S / 2^(levels-1) must be a multiple of 4: level l fills the block
+                // [m, s-m) of level l+1 with m = s/4 >= 1, and level l's padding ring reads the
+                // coarse cells m-1 and s-m.
+                const int factor = 4 << (levels - 1);
+                if (mapSize % factor != 0)
+                    fail("map_size", "AVIN2D with " + std::to_string(levels) +
+                                         " levels needs S to be a positive multiple of 4 * 2^(levels-1) = " +
+                                         std::to_string(factor) + " (each level map has s = S / 2^(levels-1) cells, " +
+                                         "a multiple of 4), got " + std::to_string(mapSize));
+                if (levelFeatures.size() != static_cast<std::size_t>(levels))
+                    fail("level_features", "needs one feature count per level (" + std::to_string(levels) + "), got " +
+                                               std::to_string(levelFeatures.size()));
+                for (std::size_t l = 0; l < levelFeatures.size(); ++l)
+                    checkRange("level_features[" + std::to_string(l) + "]", levelFeatures[l], 1, 256);
+                break;
+            }
+        }
+    }
+
+    std::map<std::string, std::string> NetworkConfig::describe() const
+    {
+        std::map<std::string, std::string> d;
+        d["arch"] = archName(arch);
+        d["map_size"] = std::to_string(mapSize);
+        d["k"] = std::to_string(K);
+        d["levels"] = std::to_string(levels);
+        d["features"] = std::to_string(features);
+        d["q_channels"] = std::to_string(qChannels);
+        d["actions"] = std::to_string(numActions);
+        if (arch == Arch::HVIN)
+            d["refine_iterations"] = std::to_string(refineIterations);
+        if (arch == Arch::AVIN2D)
+        {
+            d["level_features"] = joinInts(levelFeatures);
+            d["shared_transition"] = sharedTransition ? "true" : "false";
+        }
+        return d;
+    }
+
+    NetworkConfig NetworkConfig::fromDescription(const std::map<std::string, std::string> &description)
+    {
+        auto find = [&](const std::string &key) -> const std::string * {
+            auto it = description.find(key);
+            return it == description.end() ? nullptr : &it->second;
+        };
+        const std::string *archText = find("arch");
+        const std::string *sizeText = find("map_size");
+        if (!archText)
+            fail("arch", "missing");
+        if (!sizeText)
+            fail("map_size", "missing");
+        const Arch arch = parseArch(*archText);
+        const int mapSize = parseInt("map_size", *sizeText);
+        const int levels = find("levels") ? parseInt("levels", *find("levels")) : 0;
+
+        // Start from the defaults without validating them: the description may fix what the
+        // defaults alone would reject (e.g. level_features for a non-default level count).
+        NetworkConfig config = paperDefaults(arch, mapSize, levels);
+        for (const auto &[key, value] : description)
+        {
+            if (key == "arch" || key == "map_size" || key == "levels")
+                continue;
+            if (key == "k")
+                config.K = parseInt(key, value);
+            else if (key == "features")
+                config.features = parseInt(key, value);
+            else if (key == "q_channels")
+                config.qChannels = parseInt(key, value);
+            else if (key == "actions")
+                config.numActions = parseInt(key, value);
+            else if (key == "refine_iterations" && arch == Arch::HVIN)
+                config.refineIterations = parseInt(key, value);
+            else if (key == "level_features" && arch == Arch::AVIN2D)
+                config.levelFeatures = parseIntList(key, value);
+            else if (key == "shared_transition" && arch == Arch::AVIN2D)
+                config.sharedTransition = parseBool(key, value);
+            else
+                fail(key, "unknown key for " + archName(arch));
+        }
+        config.validate();
+        return config;
+    }
+
+    bool NetworkConfig::operator==(const NetworkConfig &other) const
+    {
+        return describe() == other.describe();
+    }
+}  // namespace avin::learning
