@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Trains the shipped 2D models (resumable: rerun the same command to continue from the checkpoint).
+# Usage: scripts/train-2d.sh ARCH KIND [CPU_BUDGET_MIN]   e.g. scripts/train-2d.sh AVIN2D grid2d 120
+# The datasets are regenerated deterministically (seed 1) when missing.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ARCH=${1:?arch: VIN | HVIN | AVIN2D}
+KIND=${2:?kind: grid2d | maze2d}
+BUDGET=${3:-120}
+SIZE=${SIZE:-32}
+AVIN=${AVIN:-build/src/avin}
+DATA=${DATA:-data}
+[ -f "$DATA/${KIND}_${SIZE}_train.avds" ] || "$AVIN" generate --kind "$KIND" --size "$SIZE" --seed 1 --out "$DATA"
+name=$(echo "$ARCH" | tr 'A-Z' 'a-z')_${KIND}_${SIZE}
+# OpenMP threads spin while waiting; on a shared 2-core machine passive waiting keeps training stable.
+export OMP_WAIT_POLICY=PASSIVE
+exec "$AVIN" train --arch "$ARCH" --size "$SIZE" --train "$DATA/${KIND}_${SIZE}_train.avds" \
+  --val "$DATA/${KIND}_${SIZE}_val.avds" --out "models/${name}.pt" --schedule cyclic --epochs 1500 \
+  --cpu-budget-min "$BUDGET" --validate-every 5 --val-envs 200 --checkpoint-min 5 --threads 2 --seed 1

@@ -1,0 +1,220 @@
+// Training, resume, schedules, model files and evaluation of the learning layer.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "avin/data/dataset.h"
+#include "avin/grid/error.h"
+#include "avin/learning/evaluator.h"
+#include "avin/learning/model.h"
+#include "avin/learning/trainer.h"
+#include "model_impl.h"
+
+using namespace avin;
+using namespace avin::learning;
+
+namespace
+{
+    std::filesystem::path tempDir()
+    {
+        const auto d = std::filesystem::temp_directory_path() / "avin_training_test";
+        std::filesystem::create_directories(d);
+        return d;
+    }
+
+    /** A tiny 16x16 dataset pair, generated once. */
+    const std::pair<std::string, std::string> &tinyData()
+    {
+        static const auto paths = [] {
+            data::GenerateOptions g;
+            g.size = 16;
+            g.numEnvironments = 24;
+            g.threads = 1;
+            g.seed = 5;
+            const auto dir = tempDir();
+            const auto train = (dir / "train.avds").string(), val = (dir / "val.avds").string();
+            data::saveDataset(data::generateDataset(g), train);
+            g.numEnvironments = 6;
+            g.seed = 6;
+            data::saveDataset(data::generateDataset(g), val);
+            return std::make_pair(train, val);
+        }();
+        return paths;
+    }
+
+    TrainOptions tinyOptions(const std::string &out)
+    {
+        TrainOptions o;
+        o.trainSet = tinyData().first;
+        o.validationSet = tinyData().second;
+        o.output = out;
+        o.network = NetworkConfig::defaults(NetworkConfig::Arch::AVIN2D, 16);
+        o.network.features = 16;  // small and fast; the architecture is otherwise the paper's
+        o.batchSize = 32;
+        o.threads = 1;
+        o.progress = false;
+        o.validateEvery = 2;
+        o.schedule = "cyclic";
+        o.cycleEpochs = 2;
+        return o;
+    }
+
+    std::vector<torch::Tensor> weights(const std::string &path)
+    {
+        const Model m = Model::load(path);
+        std::vector<torch::Tensor> w;
+        for (const auto &p : m.impl()->net->parameters())
+            w.push_back(p.detach().clone());
+        return w;
+    }
+    std::vector<torch::Tensor> checkpointWeights(const std::string &ckpt)
+    {
+        torch::serialize::InputArchive a;
+        a.load_from(ckpt);
+        const auto impl = readNetwork(a, ckpt, nullptr);
+        std::vector<torch::Tensor> w;
+        for (const auto &p : impl->net->parameters())
+            w.push_back(p.detach().clone());
+        return w;
+    }
+}  // namespace
+
+TEST(Training, KilledAndResumedRunEndsWithTheSameWeights)
+{
+    const auto dir = tempDir();
+    auto straight = tinyOptions((dir / "straight.pt").string());
+    straight.resume = false;
+    straight.epochs = 4;
+    train(straight);
+
+    auto resumed = tinyOptions((dir / "resumed.pt").string());
+    resumed.resume = false;
+    resumed.epochs = 2;  // "killed" after two epochs (the final checkpoint is written at exit)
+    train(resumed);
+    resumed.resume = true;
+    resumed.epochs = 4;
+    const auto s = train(resumed);
+    EXPECT_EQ(s.epochsDone, 4);
+
+    const auto a = checkpointWeights((dir / "straight.pt.ckpt").string());
+    const auto b = checkpointWeights((dir / "resumed.pt.ckpt").string());
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i)
+        EXPECT_TRUE(torch::equal(a[i], b[i])) << "parameter " << i;
+    // The best validated models agree as well.
+    const auto ma = weights(straight.output), mb = weights(resumed.output);
+    for (std::size_t i = 0; i < ma.size(); ++i)
+        EXPECT_TRUE(torch::equal(ma[i], mb[i])) << "parameter " << i;
+    // And the card says what was trained.
+    std::ifstream card(straight.output + ".json");
+    std::string text((std::istreambuf_iterator<char>(card)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("\"schedule\": \"cyclic\""), std::string::npos);
+    EXPECT_NE(text.find("AVIN2D"), std::string::npos);
+}
+
+TEST(Training, ResumingWithOtherOptionsIsRefused)
+{
+    const auto dir = tempDir();
+    auto o = tinyOptions((dir / "refuse.pt").string());
+    o.resume = false;
+    o.epochs = 1;
+    train(o);
+    o.resume = true;
+    o.epochs = 2;
+    o.learningRate = 5e-3;
+    try
+    {
+        train(o);
+        ADD_FAILURE() << "resumed with another learning rate";
+    }
+    catch (const InputError &e)
+    {
+        EXPECT_NE(std::string(e.what()).find("other options"), std::string::npos) << e.what();
+    }
+}
+
+TEST(Training, CyclicScheduleFollowsThePaper)
+{
+    TrainOptions o;
+    o.schedule = "cyclic";
+    o.learningRate = 1e-3;
+    bool restart = false;
+    EXPECT_DOUBLE_EQ(scheduledLearningRate(o, 0, &restart), 1e-3);
+    EXPECT_FALSE(restart);
+    EXPECT_NEAR(scheduledLearningRate(o, 24), 1e-4 + 0.5 * (1e-3 - 1e-4), 1e-12);  // half-way down the cosine
+    EXPECT_LT(scheduledLearningRate(o, 47), 1.1e-4);
+    EXPECT_NEAR(scheduledLearningRate(o, 48, &restart), 0.95e-3, 1e-12);  // 2nd cycle: 0.95 x lr
+    EXPECT_TRUE(restart);
+    EXPECT_NEAR(scheduledLearningRate(o, 48 + 72, &restart), 0.95 * 0.95e-3, 1e-12);  // 2nd cycle is 72 epochs
+    EXPECT_TRUE(restart);
+    o.schedule = "fixed";
+    EXPECT_DOUBLE_EQ(scheduledLearningRate(o, 500), 1e-3);
+}
+
+TEST(ModelFiles, BadFilesGiveErrorsNamingTheProblem)
+{
+    const auto dir = tempDir();
+    const auto good = (dir / "good.pt").string();
+    const auto cfg = NetworkConfig::defaults(NetworkConfig::Arch::VIN, 16);
+    Model::create(cfg, 1).save(good);
+    EXPECT_NO_THROW(Model::load(good, &cfg));
+
+    auto expectError = [](const std::string &path, const NetworkConfig *expected, const std::string &hint) {
+        try
+        {
+            Model::load(path, expected);
+            ADD_FAILURE() << path << " accepted";
+        }
+        catch (const InputError &e)
+        {
+            const std::string m = e.what();
+            EXPECT_NE(m.find(path), std::string::npos) << m;
+            EXPECT_NE(m.find(hint), std::string::npos) << m;
+        }
+    };
+    expectError((dir / "missing.pt").string(), nullptr, "cannot open");
+    const auto garbage = (dir / "garbage.pt").string();
+    std::ofstream(garbage) << "this is not a model";
+    expectError(garbage, nullptr, "not a readable model file");
+    std::ifstream in(good, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto truncated = (dir / "truncated.pt").string();
+    std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+    expectError(truncated, nullptr, "model file");
+    // Another architecture or size than the caller expects: both are named.
+    const auto avin = NetworkConfig::defaults(NetworkConfig::Arch::AVIN2D, 32);
+    expectError(good, &avin, "expected");
+    expectError(good, &avin, "arch=VIN");
+    expectError(good, &avin, "arch=AVIN2D");
+    // A foreign LibTorch archive (valid zip, no AVIN tag).
+    torch::serialize::OutputArchive foreign;
+    foreign.write("x", torch::ones({2}));
+    const auto foreignPath = (dir / "foreign.pt").string();
+    foreign.save_to(foreignPath);
+    expectError(foreignPath, nullptr, "not an AVIN model");
+}
+
+TEST(Evaluation, MetricsAreConsistentAndRolloutsFollowTheRules)
+{
+    const auto ds = data::loadDataset(tinyData().second);
+    const Model m = Model::create(NetworkConfig::defaults(NetworkConfig::Arch::HVIN, 16), 3);
+    EvalOptions eo;
+    eo.timedTasks = 5;
+    const auto r = evaluate(m, ds, eo);
+    EXPECT_EQ(r.tasks, ds.numTasks());
+    std::size_t total = 0;
+    for (auto c : r.outcomes)
+        total += c;
+    EXPECT_EQ(total, r.tasks);
+    EXPECT_NEAR(r.success, static_cast<double>(r.outcomes[0]) / r.tasks, 1e-12);
+    EXPECT_GE(r.accuracy, 0.0);
+    EXPECT_LE(r.accuracy, 1.0);
+    EXPECT_EQ(r.timedTasks, 5u);
+    EXPECT_GT(r.meanPlanningMs, 0.0);
+    EXPECT_GT(r.peakRssMiB, 10.0);
+    if (r.outcomes[0] > 0)
+    {
+        EXPECT_GE(r.pathDifference, -1e-9);  // never shorter than the optimum
+    }
+}
