@@ -49,6 +49,8 @@ namespace avin::cli
         cmd->add_option("--seed", o->t.seed, "seed (weights and sampling)")->capture_default_str();
         cmd->add_option("--threads", o->t.threads, "intra-op threads")->capture_default_str();
         cmd->add_option("--device", o->t.device, "cpu | cuda")->capture_default_str();
+        cmd->add_option("--card-note", o->t.dataDescription,
+                        "free text for the model card: how the data was made, the budget, what was cut vs the paper");
         cmd->callback([o]() {
             o->t.resume = !o->noResume;
             o->t.cpuBudgetSeconds = o->budgetMinutes * 60.0;
