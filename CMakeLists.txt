@@ -58,6 +58,20 @@ endif()
 # --- layers ---
 add_subdirectory(src)
 
+# --- benchmark runner tool and the planner plugin (OMPL layer) ---
+if(TARGET avin_ompl)
+  add_subdirectory(plugins)
+  add_executable(avin_benchmark tools/avin_benchmark.cpp)
+  target_link_libraries(avin_benchmark PRIVATE avin_ompl ${CMAKE_DL_LIBS})
+  if(TARGET CLI11::CLI11)
+    target_link_libraries(avin_benchmark PRIVATE CLI11::CLI11)
+  endif()
+  target_compile_options(avin_benchmark PRIVATE ${AVIN_WARNINGS})
+  target_compile_definitions(avin_benchmark PRIVATE AVIN_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_benchmark.py")
+  install(TARGETS avin_benchmark RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(PROGRAMS scripts/plot_benchmark.py DESTINATION ${CMAKE_INSTALL_DATADIR}/avin_ompl)
+endif()
+
 if(AVIN_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

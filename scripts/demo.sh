@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The main job, from a fresh Debian 12 machine: installs the packages, builds the `avin` tool,
-# generates a small dataset, plans one 2D and one SE(2) footprint query on a bundled real map and
-# writes PNGs of map and path under out/. Idempotent.
+# The main job, from a fresh Debian 12 machine: installs the packages, builds, and runs the default
+# OMPL benchmark comparison (benchmarks/configs/default.cfg: this library's lattice A* against
+# RRTConnect and BIT* on SE(2) footprint problems), printing the summary table; then plans one 2D
+# and one SE(2) query with the `avin` tool. Outputs under out/. Idempotent.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
@@ -10,19 +11,20 @@ OUT="$ROOT/out"
 
 "$ROOT/scripts/install-deps.sh"
 cmake -S "$ROOT" -B "$ROOT/build" -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$ROOT/build" -j"$JOBS" --target avin
-AVIN="$ROOT/build/src/avin"
+cmake --build "$ROOT/build" -j"$JOBS" --target avin avin_benchmark
 mkdir -p "$OUT"
 
+echo "== OMPL benchmark: benchmarks/configs/default.cfg (about 2-3 minutes) =="
+"$ROOT/build/avin_benchmark" "$ROOT/benchmarks/configs/default.cfg"
+
+AVIN="$ROOT/build/src/avin"
 echo "== dataset: 2D random obstacles, 32x32, 50/10/10 environments x 7 tasks =="
 "$AVIN" generate --kind grid2d --size 32 --train 50 --val 10 --test 10 --seed 1 --out "$OUT/data"
 "$AVIN" show "$OUT/data/grid2d_32_train.avds" --index 0 --png "$OUT/dataset_grid2d_32.png"
-
-echo "== 2D query on maps/depot.yaml (0.05 m cells, 8-connected A*) =="
+echo "== one 2D and one SE(2) (Centauro footprint) query on maps/depot.yaml =="
 "$AVIN" plan --map "$ROOT/maps/depot.yaml" --mode 2d --start 2,2 --goal 25,12 --png "$OUT/plan_depot_2d.png"
-
-echo "== SE(2) Centauro footprint query on maps/depot.yaml (resampled to 0.2 m, 16 headings) =="
 "$AVIN" plan --map "$ROOT/maps/depot.yaml" --mode se2 --start 2,2,0 --goal 25,12,1.5708 \
   --heuristic dijkstra2d_turn --png "$OUT/plan_depot_se2.png"
 
+echo "benchmark log, database and plots: $OUT/benchmarks/ (default*.log, default.db, default_*.png)"
 echo "pictures: $OUT/plan_depot_2d.png $OUT/plan_depot_se2.png $OUT/dataset_grid2d_32.png"
