@@ -7,3 +7,8 @@ add_executable(bench_search bench_search.cpp)
 target_link_libraries(bench_search PRIVATE avin_search benchmark::benchmark)
 target_include_directories(bench_search SYSTEM PRIVATE ${Boost_INCLUDE_DIRS})
 target_compile_options(bench_search PRIVATE ${AVIN_WARNINGS})
+
+# Data layer: expert-dataset generation throughput (environments/s), one thread and all threads.
+add_executable(bench_datasets bench_datasets.cpp)
+target_link_libraries(bench_datasets PRIVATE avin_data benchmark::benchmark)
+target_compile_options(bench_datasets PRIVATE ${AVIN_WARNINGS})

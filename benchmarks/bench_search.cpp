@@ -1,5 +1,15 @@
 // Google Benchmark program for the search layer: our A* on the 2D grid and the SE(2) lattice, and the
-// same queries through boost::astar_search on an equivalent explicit graph.
+// same queries through boost::astar_search, in four variants (same queries, same heuristic functor,
+// same validity via our forEachSuccessor, paths extracted on both sides):
+//   boost/                  a CSR graph built once per map at setup; the query time is the search only
+//                           (boost at its best: graph construction not counted at all)
+//   boost_amortised/        the same searches, plus the map's CSR build time divided by the number of
+//                           queries on that map (4 per map at 32, 16 at 128 and 2D/1024, 32 at SE2/256)
+//   boost_build_per_query/  the CSR graph built inside every query, as when the map changes per query
+//                           (only on maps of <= 20000 states: seconds per query on the large ones)
+//   boost_implicit/         no graph at all: an IncidenceGraph whose out_edges are generated on demand,
+//                           astar_search_no_init with hash-map property maps (what a user writes for a
+//                           lattice too large to build)
 //
 // Protocol (the paper's): start at the map centre, a random reachable goal (SE(2): random reachable
 // pose, so a random goal heading), a fixed set of solvable queries per scenario drawn with a fixed
@@ -32,6 +42,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <unordered_map>
 #include <regex>
 #include <string>
 #include <utility>
@@ -44,6 +55,10 @@
 #include "avin/search/astar.h"
 #include "avin/search/grid2d.h"
 #include "avin/search/se2_lattice.h"
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 namespace
 {
@@ -124,7 +139,7 @@ namespace
     public:
         /** Builds the explicit graph from env.forEachSuccessor over the states for which valid(s). */
         template <class Env, class Valid>
-        BoostAStar(const Env &env, Valid &&valid)
+        BoostAStar(const Env &env, Valid &&valid, bool report = true)
         {
             const auto t0 = Clock::now();
             const int n = env.numStates();
@@ -141,13 +156,19 @@ namespace
             }
             graph_ = CsrGraph(boost::edges_are_sorted, edges.begin(), edges.end(), weights.begin(),
                               static_cast<std::uint32_t>(n));
-            if (n >= 100000)  // the large maps only: what a boost user pays once per map
-                std::fprintf(stderr, "bench_search: boost CSR graph, %d vertices, %zu edges, built in %.3f s\n", n,
-                         edges.size(), seconds(t0, Clock::now()));
             pred_.resize(n);
             dist_.resize(n);
             rank_.resize(n);
             color_.resize(n);
+            buildSeconds_ = seconds(t0, Clock::now());
+            if (report && n >= 100000)  // the large maps only: what a boost user pays once per map
+                std::fprintf(stderr, "bench_search: boost CSR graph, %d vertices, %zu edges, built in %.3f s\n", n,
+                             edges.size(), buildSeconds_);
+        }
+        /** Wall time of the constructor: edge list from forEachSuccessor, CSR, property vectors. */
+        double buildSeconds() const
+        {
+            return buildSeconds_;
         }
 
         /** Returns (cost, examined vertices); cost is infinite when the goal is not reached. */
@@ -186,11 +207,233 @@ namespace
         }
 
     private:
+        double buildSeconds_{0.0};
         CsrGraph graph_;
         std::vector<CsrVertex> pred_;
         std::vector<double> dist_;
         std::vector<double> rank_;
         std::vector<boost::default_color_type> color_;
+    };
+
+    // ------------------------------------------------------------------------------------------------
+    // Boost.Graph on an implicit lattice: what a user writes when the lattice is too large (or changes
+    // too often) to build a graph. An IncidenceGraph whose out_edges(u) are generated when asked (from
+    // the same forEachSuccessor), and astar_search_no_init with hash-map property maps, so that a query
+    // costs in proportion to what it touches (no O(N) graph, no O(N) initialisation).
+    // ------------------------------------------------------------------------------------------------
+
+    struct ImplicitEdge
+    {
+        std::uint32_t source{0};
+        std::uint32_t target{0};
+        double weight{0.0};
+        bool operator==(const ImplicitEdge &o) const
+        {
+            return source == o.source && target == o.target;
+        }
+        bool operator!=(const ImplicitEdge &o) const
+        {
+            return !(*this == o);
+        }
+    };
+
+    /** The graph object: the environment and a buffer for the out-edges of the vertex being expanded
+     *  (breadth_first_visit walks one vertex's out-edges at a time). */
+    template <class Env>
+    struct ImplicitGraph
+    {
+        const Env *env;
+        mutable std::vector<ImplicitEdge> buffer;
+    };
+}  // namespace
+
+namespace boost
+{
+    template <class Env>
+    struct graph_traits<ImplicitGraph<Env>>
+    {
+        using vertex_descriptor = std::uint32_t;
+        using edge_descriptor = ImplicitEdge;
+        using directed_category = directed_tag;
+        using edge_parallel_category = disallow_parallel_edge_tag;
+        using traversal_category = incidence_graph_tag;
+        using out_edge_iterator = std::vector<ImplicitEdge>::const_iterator;
+        using degree_size_type = std::size_t;
+        using vertices_size_type = std::size_t;
+        using edges_size_type = std::size_t;
+        static vertex_descriptor null_vertex()
+        {
+            return std::numeric_limits<std::uint32_t>::max();
+        }
+    };
+}  // namespace boost
+
+namespace
+{
+    template <class Env>
+    std::pair<std::vector<ImplicitEdge>::const_iterator, std::vector<ImplicitEdge>::const_iterator>
+    out_edges(std::uint32_t u, const ImplicitGraph<Env> &g)
+    {
+        g.buffer.clear();
+        g.env->forEachSuccessor(static_cast<int>(u), [&](int t, double c) {
+            g.buffer.push_back({u, static_cast<std::uint32_t>(t), c});
+        });
+        return {g.buffer.cbegin(), g.buffer.cend()};
+    }
+    template <class Env>
+    std::size_t out_degree(std::uint32_t u, const ImplicitGraph<Env> &g)
+    {
+        std::size_t n = 0;
+        g.env->forEachSuccessor(static_cast<int>(u), [&](int, double) { ++n; });
+        return n;
+    }
+    template <class Env>
+    std::uint32_t source(const ImplicitEdge &e, const ImplicitGraph<Env> &)
+    {
+        return e.source;
+    }
+    template <class Env>
+    std::uint32_t target(const ImplicitEdge &e, const ImplicitGraph<Env> &)
+    {
+        return e.target;
+    }
+
+    struct ImplicitWeightMap
+    {
+        using key_type = ImplicitEdge;
+        using value_type = double;
+        using reference = double;
+        using category = boost::readable_property_map_tag;
+    };
+    inline double get(const ImplicitWeightMap &, const ImplicitEdge &e)
+    {
+        return e.weight;
+    }
+
+    /** Everything boost keeps per vertex, in one hash map keyed by state id. Absent = never reached:
+     *  the property maps below then return the values astar_search would have initialised. */
+    struct ImplicitVertex
+    {
+        double distance{std::numeric_limits<double>::infinity()};
+        double rank{std::numeric_limits<double>::infinity()};
+        std::uint32_t predecessor{0};
+        boost::default_color_type color{boost::white_color};
+        std::size_t index{0};  ///< dense index in discovery order (for boost's index_in_heap vector)
+    };
+    using ImplicitTable = std::unordered_map<std::uint32_t, ImplicitVertex>;
+
+    /** A read/write property map over one field of ImplicitVertex, with a default for absent vertices. */
+    template <class T, T ImplicitVertex::*Field>
+    struct ImplicitFieldMap
+    {
+        using key_type = std::uint32_t;
+        using value_type = T;
+        using reference = T;
+        using category = boost::read_write_property_map_tag;
+        ImplicitTable *table;
+        T absent;
+    };
+    template <class T, T ImplicitVertex::*Field>
+    T get(const ImplicitFieldMap<T, Field> &m, std::uint32_t v)
+    {
+        const auto it = m.table->find(v);
+        return it == m.table->end() ? m.absent : it->second.*Field;
+    }
+    template <class T, T ImplicitVertex::*Field>
+    void put(const ImplicitFieldMap<T, Field> &m, std::uint32_t v, T value)
+    {
+        auto [it, inserted] = m.table->try_emplace(v);
+        if (inserted)
+            it->second.index = m.table->size() - 1;
+        it->second.*Field = value;
+    }
+    /** Vertex index = discovery order, so boost's index_in_heap vector grows with the vertices a query
+     *  touches instead of with the largest state id. */
+    struct ImplicitIndexMap
+    {
+        using key_type = std::uint32_t;
+        using value_type = std::size_t;
+        using reference = std::size_t;
+        using category = boost::readable_property_map_tag;
+        ImplicitTable *table;
+    };
+    inline std::size_t get(const ImplicitIndexMap &m, std::uint32_t v)
+    {
+        auto [it, inserted] = m.table->try_emplace(v);
+        if (inserted)
+            it->second.index = m.table->size() - 1;
+        return it->second.index;
+    }
+
+    class ImplicitGoalVisitor : public boost::default_astar_visitor
+    {
+    public:
+        ImplicitGoalVisitor(std::uint32_t goal, std::size_t *examined) : goal_(goal), examined_(examined)
+        {
+        }
+        template <class Graph>
+        void examine_vertex(std::uint32_t u, const Graph &)
+        {
+            ++*examined_;
+            if (u == goal_)
+                throw FoundGoal{};
+        }
+
+    private:
+        std::uint32_t goal_;
+        std::size_t *examined_;
+    };
+
+    template <class Env>
+    class BoostImplicitAStar
+    {
+    public:
+        explicit BoostImplicitAStar(const Env &env) : graph_{&env, {}}
+        {
+        }
+        /** Returns (cost, examined vertices); cost is infinite when the goal is not reached. */
+        template <class H>
+        std::pair<double, std::size_t> solve(int start, int goal, const H &h)
+        {
+            table_.clear();  // (keeps the buckets: a warm table, as a planner object would hold)
+            std::size_t examined = 0;
+            const double inf = std::numeric_limits<double>::infinity();
+            using Dist = ImplicitFieldMap<double, &ImplicitVertex::distance>;
+            using Rank = ImplicitFieldMap<double, &ImplicitVertex::rank>;
+            using Pred = ImplicitFieldMap<std::uint32_t, &ImplicitVertex::predecessor>;
+            using Color = ImplicitFieldMap<boost::default_color_type, &ImplicitVertex::color>;
+            const Dist dist{&table_, inf};
+            const Rank rank{&table_, inf};
+            const Pred pred{&table_, 0};
+            const Color color{&table_, boost::white_color};
+            const auto s = static_cast<std::uint32_t>(start);
+            // What astar_search does before astar_search_no_init, for the start only.
+            put(pred, s, s);
+            put(dist, s, 0.0);
+            put(rank, s, h(start));
+            auto heuristic = [&h](std::uint32_t v) { return h(static_cast<int>(v)); };
+            try
+            {
+                boost::astar_search_no_init(graph_, s, heuristic, ImplicitGoalVisitor(static_cast<std::uint32_t>(goal), &examined),
+                                            pred, rank, dist, ImplicitWeightMap{}, color, ImplicitIndexMap{&table_},
+                                            std::less<double>(), boost::closed_plus<double>(inf), inf, 0.0);
+            }
+            catch (const FoundGoal &)
+            {
+                std::vector<int> path;
+                for (std::uint32_t v = static_cast<std::uint32_t>(goal); v != s; v = get(pred, v))
+                    path.push_back(static_cast<int>(v));
+                path.push_back(start);
+                std::reverse(path.begin(), path.end());
+                benchmark::DoNotOptimize(path.data());
+                return {get(dist, static_cast<std::uint32_t>(goal)), examined};
+            }
+            return {search::INFINITE_COST, examined};
+        }
+
+    private:
+        ImplicitGraph<Env> graph_;
+        ImplicitTable table_;
     };
 
     // ------------------------------------------------------------------------------------------------
@@ -215,13 +458,21 @@ namespace
         BoostAStar &boostSearch()
         {
             if (!boost)
-                boost = std::make_unique<BoostAStar>(env, [this](int s) { return env.isFree(env.cellX(s), env.cellY(s)); });
+                boost = buildBoost(true);
             return *boost;
+        }
+        /** A fresh CSR graph of this map (for the per-query construction variant). */
+        std::unique_ptr<BoostAStar> buildBoost(bool report = false) const
+        {
+            return std::make_unique<BoostAStar>(env, [this](int s) { return env.isFree(env.cellX(s), env.cellY(s)); },
+                                                report);
         }
         OccupancyGrid grid;
         search::Grid2DEnvironment env;
         search::AStar<search::Grid2DEnvironment> astar;
         std::unique_ptr<BoostAStar> boost;
+        BoostImplicitAStar<search::Grid2DEnvironment> implicit{env};
+        int numQueries{0};  ///< queries of the scenario on this map
     };
 
     struct Scenario2D
@@ -260,6 +511,7 @@ namespace
                 const int goal = reachable[rng.uniformInt(0, static_cast<std::int64_t>(reachable.size()))];
                 sc.queries.push_back({mapIndex, start, goal, m->env.cellX(goal), m->env.cellY(goal), 0,
                                       m->astar.cost(goal)});
+                ++m->numQueries;
             }
             sc.maps.push_back(std::move(m));
         }
@@ -282,14 +534,21 @@ namespace
         BoostAStar &boostSearch()
         {
             if (!boost)
-                boost = std::make_unique<BoostAStar>(
-                    env, [this](int s) { return env.poseValid(env.cellX(s), env.cellY(s), env.heading(s)); });
+                boost = buildBoost(true);
             return *boost;
+        }
+        /** A fresh CSR graph of this map (for the per-query construction variant). */
+        std::unique_ptr<BoostAStar> buildBoost(bool report = false) const
+        {
+            return std::make_unique<BoostAStar>(
+                env, [this](int s) { return env.poseValid(env.cellX(s), env.cellY(s), env.heading(s)); }, report);
         }
         OccupancyGrid grid;
         search::SE2LatticeEnvironment env;
         search::AStar<search::SE2LatticeEnvironment> astar;
         std::unique_ptr<BoostAStar> boost;
+        BoostImplicitAStar<search::SE2LatticeEnvironment> implicit{env};
+        int numQueries{0};  ///< queries of the scenario on this map
     };
 
     struct ScenarioSE2
@@ -333,6 +592,7 @@ namespace
                 const Query q{mapIndex, start, goal, m->env.cellX(goal), m->env.cellY(goal), m->env.heading(goal),
                               m->astar.cost(goal)};
                 sc.queries.push_back(q);
+                ++m->numQueries;
                 sc.dijkstraTurn.push_back(std::make_unique<search::SE2Heuristic>(
                     m->env, q.gx, q.gy, q.gh, search::SE2Heuristic::Kind::Dijkstra2DTurn));
             }
@@ -373,7 +633,10 @@ namespace
         return v[v.size() / 2];
     }
 
-    void runQueries(benchmark::State &state, const std::string &name, std::size_t numQueries, const QueryFn &fn)
+    /** @p extraSeconds (empty or one per query) is added to each query's time: the amortised share of a
+     *  per-map cost measured at setup. */
+    void runQueries(benchmark::State &state, const std::string &name, std::size_t numQueries, const QueryFn &fn,
+                    const std::vector<double> &extraSeconds)
     {
         std::vector<double> times;
         times.reserve(static_cast<std::size_t>(state.max_iterations));
@@ -389,7 +652,7 @@ namespace
             const std::size_t e = fn(qi, cost);
             const auto t1 = Clock::now();
             benchmark::DoNotOptimize(cost);
-            const double dt = seconds(t0, t1);
+            const double dt = seconds(t0, t1) + (extraSeconds.empty() ? 0.0 : extraSeconds[qi]);
             state.SetIterationTime(dt);
             times.push_back(dt);
             best[qi] = std::min(best[qi], dt);
@@ -424,7 +687,8 @@ namespace
 
     /** Runs every query once (warm-up, and validation against the setup costs) and registers the benchmark
      *  with enough whole passes over the query set to fill g_minTime. */
-    void registerVariant(const std::string &name, const std::vector<Query> &queries, QueryFn fn, bool checkCost = true)
+    void registerVariant(const std::string &name, const std::vector<Query> &queries, QueryFn fn, bool checkCost = true,
+                         std::vector<double> extraSeconds = {})
     {
         if (!selected(name))
             return;
@@ -440,18 +704,62 @@ namespace
         const double pass = std::max(seconds(t0, Clock::now()), 1e-9);
         const auto passes = static_cast<benchmark::IterationCount>(std::clamp(std::ceil(g_minTime / pass), 1.0, 10000.0));
         const std::size_t n = queries.size();
-        benchmark::RegisterBenchmark(name.c_str(), [name, n, fn](benchmark::State &st) { runQueries(st, name, n, fn); })
+        benchmark::RegisterBenchmark(name.c_str(), [name, n, fn, extraSeconds](benchmark::State &st) {
+            runQueries(st, name, n, fn, extraSeconds);
+        })
             ->UseManualTime()
             ->Iterations(passes * static_cast<benchmark::IterationCount>(n))
             ->Unit(benchmark::kMicrosecond);
     }
 
-    const std::vector<std::string> VARIANTS_2D = {"ours/octile", "boost/octile", "boost/start_is_goal",
-                                                  "ours/start_is_goal"};
-    const std::vector<std::string> VARIANTS_SE2 = {
-        "ours/octile_turn",  "boost/octile_turn", "ours/dijkstra2d_turn", "ours/dijkstra2d_turn_prebuilt",
-        "boost/dijkstra2d_turn_prebuilt", "heuristic_build/dijkstra2d_turn", "boost/start_is_goal",
-        "ours/start_is_goal"};
+    // boost variants (see the file comment of docs/PERFORMANCE_search.md):
+    //   boost/                  CSR graph built once per map at setup; the query time is the search only
+    //   boost_amortised/        the same searches, plus the map's CSR build time / the queries on that map
+    //   boost_build_per_query/  CSR graph built inside every query (a map that changes per query); 32 only
+    //   boost_implicit/         no graph: out-edges generated on demand, astar_search_no_init, hash maps
+    const std::vector<std::string> VARIANTS_2D = {
+        "ours/octile",           "boost/octile",        "boost_amortised/octile", "boost_build_per_query/octile",
+        "boost_implicit/octile", "boost/start_is_goal", "ours/start_is_goal", "env_build/grid2d"};
+    const std::vector<std::string> VARIANTS_SE2 = {"ours/octile_turn",
+                                                   "boost/octile_turn",
+                                                   "boost_amortised/octile_turn",
+                                                   "boost_build_per_query/octile_turn",
+                                                   "boost_implicit/octile_turn",
+                                                   "ours/dijkstra2d_turn",
+                                                   "ours/dijkstra2d_turn_prebuilt",
+                                                   "boost/dijkstra2d_turn_prebuilt",
+                                                   "boost_amortised/dijkstra2d_turn_prebuilt",
+                                                   "boost_implicit/dijkstra2d_turn_prebuilt",
+                                                   "heuristic_build/dijkstra2d_turn",
+                                                   "boost/start_is_goal",
+                                                   "ours/start_is_goal",
+                                                   "env_build/lattice"};
+    /** Maps up to this many states also get the boost_build_per_query variant (a CSR build per query). */
+    constexpr int PER_QUERY_BUILD_MAX_STATES = 20000;
+
+    /** CSR build time of a map: the best of a few builds on small maps (noise), one build on large ones. */
+    template <class Map>
+    double csrBuildSeconds(Map &m)
+    {
+        double best = m.boostSearch().buildSeconds();
+        if (m.env.numStates() < 100000)
+            for (int k = 0; k < 4; ++k)
+                best = std::min(best, m.buildBoost()->buildSeconds());
+        return best;
+    }
+
+    /** Per query: its map's CSR build time divided by the number of queries on that map. */
+    template <class Scenario>
+    std::vector<double> amortisedBuild(Scenario &sc)
+    {
+        std::vector<double> perMap;
+        for (auto &m : sc.maps)
+            perMap.push_back(csrBuildSeconds(*m) / std::max(1, m->numQueries));
+        std::vector<double> out;
+        for (const auto &q : sc.queries)
+            out.push_back(perMap[static_cast<std::size_t>(q.map)]);
+        return out;
+    }
 
     /** start == goal: the fixed cost of a query (boost: initialising every vertex, then one throw). */
     template <class Scenario>
@@ -499,14 +807,44 @@ namespace
         if (anySelected(prefix, VARIANTS_2D, "boost/"))
             for (auto &m : sc.maps)
                 m->boostSearch();  // graph construction is setup, not query time
-        registerVariant(prefix + "boost/octile", sc.queries, [&sc](std::size_t i, double &cost) {
+        auto boostOctile = [&sc](std::size_t i, double &cost) {
             const Query &q = sc.queries[i];
             Map2D &m = *sc.maps[q.map];
             const search::OctileHeuristic2D h{&m.env, q.gx, q.gy};
             const auto r = m.boostSearch().solve(q.start, q.goal, h);
             cost = r.first;
             return r.second;
+        };
+        registerVariant(prefix + "boost/octile", sc.queries, boostOctile);
+        if (selected(prefix + "boost_amortised/octile"))
+            registerVariant(prefix + "boost_amortised/octile", sc.queries, boostOctile, true, amortisedBuild(sc));
+        if (sc.maps.front()->env.numStates() <= PER_QUERY_BUILD_MAX_STATES)
+            registerVariant(prefix + "boost_build_per_query/octile", sc.queries, [&sc](std::size_t i, double &cost) {
+                const Query &q = sc.queries[i];
+                const Map2D &m = *sc.maps[q.map];
+                const search::OctileHeuristic2D h{&m.env, q.gx, q.gy};
+                const auto r = m.buildBoost()->solve(q.start, q.goal, h);
+                cost = r.first;
+                return r.second;
+            });
+        registerVariant(prefix + "boost_implicit/octile", sc.queries, [&sc](std::size_t i, double &cost) {
+            const Query &q = sc.queries[i];
+            Map2D &m = *sc.maps[q.map];
+            const search::OctileHeuristic2D h{&m.env, q.gx, q.gy};
+            const auto r = m.implicit.solve(q.start, q.goal, h);
+            cost = r.first;
+            return r.second;
         });
+        registerVariant(
+            prefix + "env_build/grid2d", sc.queries,
+            [&sc](std::size_t i, double &cost) {
+                const Map2D &m = *sc.maps[sc.queries[i].map];
+                const search::Grid2DEnvironment env(m.grid);
+                benchmark::DoNotOptimize(&env);
+                cost = env.numStates();
+                return std::size_t{0};
+            },
+            /*checkCost=*/false);
         registerOverhead(prefix, sc);
     }
 
@@ -525,11 +863,34 @@ namespace
             cost = r.cost;
             return r.stats.expansions;
         });
-        registerVariant(prefix + "boost/octile_turn", sc.queries, [&sc](std::size_t i, double &cost) {
+        auto boostOctileTurn = [&sc](std::size_t i, double &cost) {
             const Query &q = sc.queries[i];
             MapSE2 &m = *sc.maps[q.map];
             const search::SE2Heuristic h(m.env, q.gx, q.gy, q.gh, Kind::OctileTurn);
             const auto r = m.boostSearch().solve(q.start, q.goal, h);
+            cost = r.first;
+            return r.second;
+        };
+        registerVariant(prefix + "boost/octile_turn", sc.queries, boostOctileTurn);
+        std::vector<double> amortised;
+        if (anySelected(prefix, VARIANTS_SE2, "boost_amortised/"))
+            amortised = amortisedBuild(sc);
+        if (selected(prefix + "boost_amortised/octile_turn"))
+            registerVariant(prefix + "boost_amortised/octile_turn", sc.queries, boostOctileTurn, true, amortised);
+        if (sc.maps.front()->env.numStates() <= PER_QUERY_BUILD_MAX_STATES)
+            registerVariant(prefix + "boost_build_per_query/octile_turn", sc.queries, [&sc](std::size_t i, double &cost) {
+                const Query &q = sc.queries[i];
+                const MapSE2 &m = *sc.maps[q.map];
+                const search::SE2Heuristic h(m.env, q.gx, q.gy, q.gh, Kind::OctileTurn);
+                const auto r = m.buildBoost()->solve(q.start, q.goal, h);
+                cost = r.first;
+                return r.second;
+            });
+        registerVariant(prefix + "boost_implicit/octile_turn", sc.queries, [&sc](std::size_t i, double &cost) {
+            const Query &q = sc.queries[i];
+            MapSE2 &m = *sc.maps[q.map];
+            const search::SE2Heuristic h(m.env, q.gx, q.gy, q.gh, Kind::OctileTurn);
+            const auto r = m.implicit.solve(q.start, q.goal, h);
             cost = r.first;
             return r.second;
         });
@@ -549,9 +910,19 @@ namespace
             cost = r.cost;
             return r.stats.expansions;
         });
-        registerVariant(prefix + "boost/dijkstra2d_turn_prebuilt", sc.queries, [&sc](std::size_t i, double &cost) {
+        auto boostDijkstraTurn = [&sc](std::size_t i, double &cost) {
             const Query &q = sc.queries[i];
             const auto r = sc.maps[q.map]->boostSearch().solve(q.start, q.goal, *sc.dijkstraTurn[i]);
+            cost = r.first;
+            return r.second;
+        };
+        registerVariant(prefix + "boost/dijkstra2d_turn_prebuilt", sc.queries, boostDijkstraTurn);
+        if (selected(prefix + "boost_amortised/dijkstra2d_turn_prebuilt"))
+            registerVariant(prefix + "boost_amortised/dijkstra2d_turn_prebuilt", sc.queries, boostDijkstraTurn, true,
+                            amortised);
+        registerVariant(prefix + "boost_implicit/dijkstra2d_turn_prebuilt", sc.queries, [&sc](std::size_t i, double &cost) {
+            const Query &q = sc.queries[i];
+            const auto r = sc.maps[q.map]->implicit.solve(q.start, q.goal, *sc.dijkstraTurn[i]);
             cost = r.first;
             return r.second;
         });
@@ -562,6 +933,17 @@ namespace
                 MapSE2 &m = *sc.maps[q.map];
                 const search::SE2Heuristic h(m.env, q.gx, q.gy, q.gh, Kind::Dijkstra2DTurn);
                 cost = h(q.start);
+                return std::size_t{0};
+            },
+            /*checkCost=*/false);
+        // The environment itself (per map, not per query: the validity words of every state).
+        registerVariant(
+            prefix + "env_build/lattice", sc.queries,
+            [&sc](std::size_t i, double &cost) {
+                const MapSE2 &m = *sc.maps[sc.queries[i].map];
+                const search::SE2LatticeEnvironment env(m.grid, centauroGeometry());
+                benchmark::DoNotOptimize(&env);
+                cost = env.numStates();
                 return std::size_t{0};
             },
             /*checkCost=*/false);
@@ -582,7 +964,7 @@ namespace
     {
         if (g_results.empty())
             return;
-        std::printf("\n=== bench_search summary: per query; boost = boost::astar_search on a CSR graph ===\n");
+        std::printf("\n=== bench_search summary: per query; boost* = boost::astar_search (see the variants in the source) ===\n");
         std::printf("%-40s %10s %10s %10s %10s %8s %8s\n", "benchmark", "median_us", "best_med", "mean_us",
                     "exp/query", "Mexp/s", "best_M/s");
         for (const auto &[name, m] : g_results)
@@ -591,17 +973,22 @@ namespace
         std::printf("\nratio boost/ours (> 1: ours faster)      %10s %10s %10s\n", "median", "best_med", "mean");
         for (const auto &[name, m] : g_results)
         {
-            const auto pos = name.find("/boost/");
+            // <scenario>/<boost variant>/<heuristic> against <scenario>/ours/<heuristic>
+            const auto pos = name.find("/boost");
             if (pos == std::string::npos)
                 continue;
-            const std::string tail = name.substr(pos + 7);
+            const auto slash = name.find('/', pos + 1);
+            if (slash == std::string::npos)
+                continue;
+            const std::string variant = name.substr(pos + 1, slash - pos - 1);
+            const std::string tail = name.substr(slash + 1);
             const Measured *ours = find(name.substr(0, pos) + "/ours/" + tail);
             if (!ours)
                 continue;
             const double r = m.medianUs / ours->medianUs;
             const bool overhead = tail == "start_is_goal";  // fixed cost only: no target
-            std::printf("%-40s %10.2f %10.2f %10.2f  %s\n", (name.substr(0, pos) + " " + tail).c_str(), r,
-                        m.bestMedianUs / ours->bestMedianUs, m.meanUs / ours->meanUs,
+            std::printf("%-40s %10.2f %10.2f %10.2f  %s\n", (name.substr(0, pos) + " " + tail + " " + variant).c_str(),
+                        r, m.bestMedianUs / ours->bestMedianUs, m.meanUs / ours->meanUs,
                         overhead ? "(fixed per-query cost)" : r >= 5.0 ? "target >= 5x: met" : "target >= 5x: MISSED");
         }
         std::printf("\ntargets (median over all samples)\n");
@@ -627,6 +1014,14 @@ namespace
 
 int main(int argc, char **argv)
 {
+#if defined(__GLIBC__)
+    // Keep freed memory in the process (no heap trimming; mmap only above 32 MiB). Otherwise whether a
+    // freed block sits at the top of the heap decides whether the next allocation of the same size
+    // page-faults again: on this project's VM a page fault costs ~10 us, and a boost CSR build of a
+    // 32x32x16 lattice took 0.4 ms or 5-10 ms depending on the heap layout. Applies to both sides.
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+#endif
     int queries = 64;  // per scenario
     std::vector<char *> args;
     for (int i = 0; i < argc; ++i)

@@ -22,7 +22,29 @@ namespace avin::search
         for (int a = 0; a < NUM_MOVES_2D; ++a)
         {
             offset_[a] = MOVE_DX[a] + MOVE_DY[a] * pw_;
+            stateOffset_[a] = MOVE_DX[a] + MOVE_DY[a] * width_;
             cost_[a] = moveCost2D(a);
+        }
+        widthDiv_ = detail::FastDivU32(static_cast<std::uint32_t>(width_));
+        // The move mask of every cell: the same rules as moveValid (target free, and for a diagonal
+        // without corner cutting both orthogonal neighbours free); none from an occupied cell.
+        // Branch-free: bit a = neighbour a free; a diagonal (odd a) also needs its two orthogonal
+        // neighbours a - 1 and a + 1 (mod 8), which the byte rotations line up with bit a.
+        moves_.resize(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_));
+        const unsigned keepDiagonal = allowCornerCutting_ ? 0xffu : 0x55u;
+        for (int iy = 0; iy < height_; ++iy)
+        {
+            const std::uint8_t *b = blocked_.data() + padded(0, iy);
+            std::uint8_t *out = moves_.data() + static_cast<std::size_t>(stateId(0, iy));
+            for (int ix = 0; ix < width_; ++ix, ++b)
+            {
+                unsigned fr = 0;
+                for (int a = 0; a < NUM_MOVES_2D; ++a)
+                    fr |= static_cast<unsigned>(b[offset_[a]] == 0) << a;
+                const unsigned rotl = ((fr << 1) | (fr >> 7)) & 0xffu, rotr = ((fr >> 1) | (fr << 7)) & 0xffu;
+                const unsigned m = fr & (keepDiagonal | (rotl & rotr));
+                out[ix] = static_cast<std::uint8_t>(b[0] == 0 ? m : 0u);
+            }
         }
     }
 
@@ -32,6 +54,8 @@ namespace avin::search
             return std::vector<double>(static_cast<std::size_t>(env.numStates()), INFINITE_COST);
         AStar<Grid2DEnvironment> search(env);
         search.dijkstra(env.stateId(goalX, goalY));
-        return search.costField();
+        std::vector<double> field;
+        search.costField(field);
+        return field;
     }
 }  // namespace avin::search

@@ -1,6 +1,10 @@
 #pragma once
 // The 2D 8-connected grid world: states are cells, moves go to the eight neighbours at cost 1
 // (straight) or sqrt(2) (diagonal). Costs are in cells.
+//
+// The valid moves of every cell are precomputed at construction into one byte per cell (bit a: move
+// a is valid), so forEachSuccessor iterates set bits instead of testing neighbours. Memory: the padded
+// occupancy bytes plus 1 byte per cell. Immutable (and so thread-safe) after construction.
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -10,6 +14,61 @@
 
 namespace avin::search
 {
+    namespace detail
+    {
+        /** Unsigned 32-bit division by a run-time constant without a hardware divide (Lemire, Kaser,
+         *  Kurz 2019, "Faster remainder by direct computation"): with M = ceil(2^64 / d), n / d equals
+         *  the high 64 bits of M * n for every 32-bit n and 2 <= d < 2^32; d = 1 is special-cased. */
+        class FastDivU32
+        {
+        public:
+            FastDivU32() = default;
+            explicit FastDivU32(std::uint32_t d) : d_(d), m_(d > 1 ? ~std::uint64_t{0} / d + 1 : 0)
+            {
+            }
+            std::uint32_t div(std::uint32_t n) const
+            {
+                return d_ > 1 ? static_cast<std::uint32_t>(mulHi(m_, n)) : n;
+            }
+            std::uint32_t divisor() const
+            {
+                return d_;
+            }
+
+        private:
+            static std::uint64_t mulHi(std::uint64_t a, std::uint64_t b)
+            {
+#if defined(__SIZEOF_INT128__)
+                __extension__ typedef unsigned __int128 U128;
+                return static_cast<std::uint64_t>((static_cast<U128>(a) * b) >> 64);
+#else
+                const std::uint64_t aLo = a & 0xffffffffu, aHi = a >> 32, bLo = b & 0xffffffffu, bHi = b >> 32;
+                const std::uint64_t lo = aLo * bLo, mid1 = aHi * bLo, mid2 = aLo * bHi;
+                const std::uint64_t carry = ((lo >> 32) + (mid1 & 0xffffffffu) + (mid2 & 0xffffffffu)) >> 32;
+                return aHi * bHi + (mid1 >> 32) + (mid2 >> 32) + carry;
+#endif
+            }
+            std::uint32_t d_{1};
+            std::uint64_t m_{0};
+        };
+
+        /** Index of the lowest set bit of a non-zero mask. */
+        inline int lowestBit(unsigned mask)
+        {
+#if defined(__GNUC__) || defined(__clang__)
+            return __builtin_ctz(mask);
+#else
+            int i = 0;
+            while (!(mask & 1u))
+            {
+                mask >>= 1;
+                ++i;
+            }
+            return i;
+#endif
+        }
+    }  // namespace detail
+
     /** The eight moves, counter-clockwise from +x: action a moves by (MOVE_DX[a], MOVE_DY[a]). */
     constexpr int NUM_MOVES_2D = 8;
     constexpr std::array<int, 8> MOVE_DX = {1, 1, 0, -1, -1, -1, 0, 1};
@@ -56,6 +115,19 @@ namespace avin::search
         {
             return s / width_;
         }
+        /** Both cell coordinates of state @p s (0 <= s < numStates()) without a hardware divide. */
+        void cellXY(int s, int &ix, int &iy) const
+        {
+            const auto us = static_cast<std::uint32_t>(s);
+            const std::uint32_t y = widthDiv_.div(us);
+            iy = static_cast<int>(y);
+            ix = static_cast<int>(us - y * static_cast<std::uint32_t>(width_));
+        }
+        /** Valid moves from state @p s as a bit mask (bit a: action a); 0 for an occupied cell. */
+        unsigned moveMask(int s) const
+        {
+            return moves_[static_cast<std::size_t>(s)];
+        }
         bool isFree(int ix, int iy) const
         {
             return ix >= 0 && iy >= 0 && ix < width_ && iy < height_ && !blocked_[padded(ix, iy)];
@@ -71,20 +143,17 @@ namespace avin::search
             return true;
         }
 
+        /** Calls f(next, cost) for the valid moves from @p s in action order 0..7. An occupied cell has
+         *  no moves (e.g. a search started inside an obstacle). */
         template <class F>
         void forEachSuccessor(int s, F &&f) const
         {
-            const int ix = s % width_, iy = s / width_;
-            const int p = padded(ix, iy);
-            if (blocked_[p])
-                return;  // an occupied cell has no moves (e.g. a search started inside an obstacle)
-            for (int a = 0; a < NUM_MOVES_2D; ++a)
+            unsigned m = moves_[static_cast<std::size_t>(s)];
+            while (m != 0)
             {
-                if (blocked_[p + offset_[a]])
-                    continue;
-                if ((a & 1) && !allowCornerCutting_ && (blocked_[p + MOVE_DX[a]] || blocked_[p + MOVE_DY[a] * pw_]))
-                    continue;
-                f(s + MOVE_DX[a] + MOVE_DY[a] * width_, cost_[a]);
+                const int a = detail::lowestBit(m);
+                m &= m - 1;
+                f(s + stateOffset_[a], cost_[a]);
             }
         }
 
@@ -97,9 +166,12 @@ namespace avin::search
         int height_;
         int pw_;  // padded width (one blocked cell of border on every side)
         bool allowCornerCutting_;
-        std::vector<std::uint8_t> blocked_;
-        std::array<int, 8> offset_{};
+        std::vector<std::uint8_t> blocked_;  // padded, 1 = occupied or outside
+        std::vector<std::uint8_t> moves_;    // per state: bit a = move a valid
+        std::array<int, 8> offset_{};        // into blocked_
+        std::array<int, 8> stateOffset_{};   // state id difference of each move
         std::array<double, 8> cost_{};
+        detail::FastDivU32 widthDiv_;
     };
 
     /** Octile distance in cells: the exact cost on an empty 8-connected grid (admissible, consistent). */
@@ -121,7 +193,9 @@ namespace avin::search
         int goalX, goalY;
         double operator()(int s) const
         {
-            return octileDistance(env->cellX(s) - goalX, env->cellY(s) - goalY);
+            int x, y;
+            env->cellXY(s, x, y);
+            return octileDistance(x - goalX, y - goalY);
         }
     };
 

@@ -10,7 +10,8 @@
 //
 // A pose is valid when every cell under a wheel box is free; a motion is valid when the footprint is
 // free at every intermediate pose sampled at <= sweepStep cells of wheel travel (default 1/4). Both
-// are rasterised once per heading into cell offsets, so a check is a few array lookups.
+// are rasterised once per heading into cell offsets; SE2LatticeEnvironment evaluates them for every
+// state at construction, so a search does no collision checks.
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -104,10 +105,20 @@ namespace avin::search
 
     /** The lattice over one map. State id = ((iy * width + ix) * numHeadings + h).
      *  The map must be at the geometry's resolution (or unitless, resolution 1); its origin is ignored:
-     *  the lattice speaks cells and heading indices. */
+     *  the lattice speaks cells and heading indices.
+     *
+     *  Construction precomputes, for every state, which of the 10 motions are valid (and whether the
+     *  pose itself is), with word-parallel ANDs of shifted copies of a bit-packed free map: 2 bytes per
+     *  state (BYTES_PER_STATE; 2 MiB at 256 x 256 x 16, 2 GiB at the 2^30-state cap). forEachSuccessor
+     *  then iterates the set bits of one 16-bit word; it does no collision checks at search time.
+     *  Immutable after construction (the one lazily built member, the relaxed 2D space, is built under
+     *  std::call_once), so one environment can serve concurrent searches. */
     class SE2LatticeEnvironment
     {
     public:
+        /** Bytes per lattice state held by the environment (the validity word). */
+        static constexpr std::size_t BYTES_PER_STATE = 2;
+
         SE2LatticeEnvironment(const grid::OccupancyGrid &grid, std::shared_ptr<const SE2LatticeGeometry> geometry);
 
         int numStates() const
@@ -150,6 +161,16 @@ namespace avin::search
         {
             return s % nh_;
         }
+        /** Cell and heading of state @p s (0 <= s < numStates()) without a hardware divide. */
+        void decode(int s, int &ix, int &iy, int &h) const
+        {
+            const auto us = static_cast<std::uint32_t>(s);
+            const std::uint32_t cell = nhDiv_.div(us);
+            h = static_cast<int>(us - cell * static_cast<std::uint32_t>(nh_));
+            const std::uint32_t y = widthDiv_.div(cell);
+            iy = static_cast<int>(y);
+            ix = static_cast<int>(cell - y * static_cast<std::uint32_t>(width_));
+        }
         bool inBounds(int ix, int iy) const
         {
             return ix >= 0 && iy >= 0 && ix < width_ && iy < height_;
@@ -158,16 +179,20 @@ namespace avin::search
         {
             if (!inBounds(ix, iy) || h < 0 || h >= nh_)
                 return false;
-            return cellsFree(padded(ix, iy), poseStart_[h], poseStart_[h + 1]);
+            return (valid_[static_cast<std::size_t>(stateId(ix, iy, h))] & POSE_VALID_BIT) != 0;
         }
-        /** Whether motion @p m from the valid pose (ix, iy, h) is collision-free and stays on the map. */
+        /** Whether motion @p m from the valid pose (ix, iy, h) is collision-free and stays on the map
+         *  (false from an invalid pose: every swept set contains the start pose). */
         bool motionValid(int ix, int iy, int h, int m) const
         {
-            const auto &mo = geom_->motions()[m];
-            if (!inBounds(ix + mo.dx, iy + mo.dy))
+            if (!inBounds(ix, iy) || h < 0 || h >= nh_ || m < 0 || m >= NUM_ACTIONS_SE2)
                 return false;
-            const int k = h * NUM_ACTIONS_SE2 + m;
-            return cellsFree(padded(ix, iy), sweptStart_[k], sweptStart_[k + 1]);
+            return (valid_[static_cast<std::size_t>(stateId(ix, iy, h))] >> m) & 1u;
+        }
+        /** The valid motions from state @p s as a bit mask (bit m: motion m), as forEachSuccessor uses it. */
+        unsigned motionMask(int s) const
+        {
+            return valid_[static_cast<std::size_t>(s)] & MOTION_BITS;
         }
         /** Target state of motion m from state s (no validity check). */
         int apply(int s, int m) const
@@ -179,63 +204,50 @@ namespace avin::search
             return s + (mo.dy * width_ + mo.dx) * nh_;
         }
 
+        /** Calls f(next, cost) for the valid motions from @p s, in motion order 0..9. */
         template <class F>
         void forEachSuccessor(int s, F &&f) const
         {
-            const int h = s % nh_;
-            const int cell = s / nh_;
-            const int ix = cell % width_, iy = cell / width_;
-            const int p = padded(ix, iy);
-            const auto &motions = geom_->motions();
-            const int base = h * NUM_ACTIONS_SE2;
-            for (int m = 0; m < NUM_ACTIONS_SE2; ++m)
+            const unsigned v = valid_[static_cast<std::size_t>(s)];
+            unsigned m = v & MOTION_BITS;
+            const int *delta = stateDelta_.data() + ((v >> WRAP_SHIFT) & 3u) * NUM_ACTIONS_SE2;
+            while (m != 0)
             {
-                const auto &mo = motions[m];
-                const int nx = ix + mo.dx, ny = iy + mo.dy;
-                if (static_cast<unsigned>(nx) >= static_cast<unsigned>(width_) ||
-                    static_cast<unsigned>(ny) >= static_cast<unsigned>(height_))
-                    continue;
-                if (!cellsFree(p, sweptStart_[base + m], sweptStart_[base + m + 1]))
-                    continue;
-                const int next = mo.dHeading != 0 ? s - h + ((h + mo.dHeading + nh_) % nh_)
-                                                  : s + (mo.dy * width_ + mo.dx) * nh_;
-                f(next, mo.cost);
+                const int a = detail::lowestBit(m);
+                m &= m - 1;
+                f(s + delta[a], cost_[a]);
             }
         }
 
         /** Cells where at least one heading is a valid pose (the relaxed 2D space of the SE(2) lattice).
-         *  Computed on first use, once per environment. */
+         *  Computed on first use, once per environment (thread-safe). */
         const grid::OccupancyGrid &anyHeadingFreeGrid() const;
+        /** The 8-connected grid over anyHeadingFreeGrid() with corner cutting: the relaxation that the
+         *  Dijkstra2D heuristics search. Built with it, on first use, once per environment. */
+        const Grid2DEnvironment &relaxedGrid2D() const;
 
     private:
-        grid::OccupancyGrid computeAnyHeadingFreeGrid() const;
-        int padded(int ix, int iy) const
-        {
-            return (iy + margin_) * pw_ + (ix + margin_);
-        }
-        bool cellsFree(int p, int begin, int end) const
-        {
-            const std::uint8_t *b = blocked_.data() + p;
-            for (int i = begin; i < end; ++i)
-                if (b[offsets_[i]])
-                    return false;
-            return true;
-        }
+        // valid_ word: bits 0..9 motion m valid; bits 10..11 which row of stateDelta_ (0: heading
+        // 1..nh-2, 1: heading 0, 2: heading nh-1, where a turn wraps); bit 15 the pose is valid.
+        static constexpr unsigned MOTION_BITS = (1u << NUM_ACTIONS_SE2) - 1u;
+        static constexpr unsigned WRAP_SHIFT = 10;
+        static constexpr unsigned POSE_VALID_BIT = 1u << 15;
+        void computeValidity(const grid::OccupancyGrid &grid);
 
         std::shared_ptr<const SE2LatticeGeometry> geom_;
         int width_;
         int height_;
         int nh_;
-        int margin_;
-        int pw_;
-        std::vector<std::uint8_t> blocked_;  // padded map, 1 = occupied or outside
-        std::vector<int> offsets_;           // linear offsets into blocked_, all tables concatenated
-        std::vector<int> poseStart_;         // [nh + 1] ranges into offsets_
-        std::vector<int> sweptStart_;        // [nh * NUM_ACTIONS_SE2 + 1]
+        detail::FastDivU32 nhDiv_;
+        detail::FastDivU32 widthDiv_;
+        std::vector<std::uint16_t> valid_;                         // per state, see above
+        std::array<int, 3 * NUM_ACTIONS_SE2> stateDelta_{};         // state id difference per motion
+        std::array<double, NUM_ACTIONS_SE2> cost_{};
         struct AnyHeadingCache
         {
             std::once_flag once;
             grid::OccupancyGrid grid;
+            std::unique_ptr<Grid2DEnvironment> relaxed;
         };
         std::shared_ptr<AnyHeadingCache> anyHeadingCache_{std::make_shared<AnyHeadingCache>()};
     };
@@ -258,21 +270,28 @@ namespace avin::search
 
         double operator()(int s) const
         {
-            const int h = env_->heading(s);
-            const int cell = s / env_->numHeadings();
-            const double turn = turnCost_ * env_->geometry().headingDistance(h, goalH_);
+            // The state is decoded by multiplications (FastDivU32), and the turn term comes from a
+            // per-heading table built with the same expression: the values are those of
+            // octileDistance(...) + turnCost * headingDistance(h, goalHeading), bit for bit.
+            const auto us = static_cast<std::uint32_t>(s);
+            const std::uint32_t cell = nhDiv_.div(us);
+            const auto h = us - cell * nh_;
             switch (kind_)
             {
                 case Kind::Zero:
                     return 0.0;
                 case Kind::Octile:
-                    return octileDistance(cell % env_->width() - goalX_, cell / env_->width() - goalY_);
                 case Kind::OctileTurn:
-                    return octileDistance(cell % env_->width() - goalX_, cell / env_->width() - goalY_) + turn;
+                {
+                    const std::uint32_t y = widthDiv_.div(cell);
+                    const int x = static_cast<int>(cell - y * width_);
+                    const double d = octileDistance(x - goalX_, static_cast<int>(y) - goalY_);
+                    return kind_ == Kind::Octile ? d : d + turn_[h];
+                }
                 case Kind::Dijkstra2D:
                     return field_[cell];
                 case Kind::Dijkstra2DTurn:
-                    return field_[cell] + turn;
+                    return field_[cell] + turn_[h];
             }
             return 0.0;
         }
@@ -294,6 +313,11 @@ namespace avin::search
         int goalX_, goalY_, goalH_;
         Kind kind_;
         double turnCost_;
+        std::uint32_t nh_;
+        std::uint32_t width_;
+        detail::FastDivU32 nhDiv_;
+        detail::FastDivU32 widthDiv_;
+        std::vector<double> turn_;  ///< per heading: turnCost * headingDistance(h, goalHeading)
         std::vector<double> field_;
     };
 }  // namespace avin::search
