@@ -190,20 +190,7 @@ namespace avin::planning
 
     ob::PlannerStatus Grid2DAStar::solve(const ob::PlannerTerminationCondition &ptc)
     {
-        try
-        {
-            return solveImpl(ptc);
-        }
-        catch (const std::exception &e)
-        {
-            OMPL_ERROR("%s: %s", getName().c_str(), e.what());
-        }
-        catch (...)
-        {
-            OMPL_ERROR("%s: unknown exception", getName().c_str());
-        }
-        freeMemory();
-        return ob::PlannerStatus::CRASH;
+        return detail::guardedSolve(getName(), [&] { return solveImpl(ptc); }, [this] { freeMemory(); });
     }
 
     ob::PlannerStatus Grid2DAStar::solveImpl(const ob::PlannerTerminationCondition &ptc)

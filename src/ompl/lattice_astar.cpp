@@ -201,20 +201,7 @@ namespace avin::planning
 
     ob::PlannerStatus LatticeAStar::solve(const ob::PlannerTerminationCondition &ptc)
     {
-        try
-        {
-            return solveImpl(ptc);
-        }
-        catch (const std::exception &e)
-        {
-            OMPL_ERROR("%s: %s", getName().c_str(), e.what());
-        }
-        catch (...)
-        {
-            OMPL_ERROR("%s: unknown exception", getName().c_str());
-        }
-        freeMemory();
-        return ob::PlannerStatus::CRASH;
+        return detail::guardedSolve(getName(), [&] { return solveImpl(ptc); }, [this] { freeMemory(); });
     }
 
     ob::PlannerStatus LatticeAStar::solveImpl(const ob::PlannerTerminationCondition &ptc)

@@ -4,6 +4,7 @@
 #include <string>
 
 #include <ompl/base/Planner.h>
+#include <ompl/util/Console.h>
 
 namespace avin::planning::detail
 {
@@ -28,6 +29,27 @@ namespace avin::planning::detail
      *  (kept in @p sampled, allocated here, until the caller frees it). */
     GoalLookup targetState(const std::string &planner, const ompl::base::SpaceInformationPtr &si,
                            const ompl::base::Goal *goal, ompl::base::State *&sampled, const ompl::base::State *&target);
+
+    /** Runs @p body, turning any exception into a logged PlannerStatus::CRASH (after @p cleanup), so
+     *  one bad run never escapes solve() and aborts a benchmark. */
+    template <class Body, class Cleanup>
+    ompl::base::PlannerStatus guardedSolve(const std::string &planner, Body &&body, Cleanup &&cleanup)
+    {
+        try
+        {
+            return body();
+        }
+        catch (const std::exception &e)
+        {
+            OMPL_ERROR("%s: %s", planner.c_str(), e.what());
+        }
+        catch (...)
+        {
+            OMPL_ERROR("%s: unknown exception", planner.c_str());
+        }
+        cleanup();
+        return ompl::base::PlannerStatus::CRASH;
+    }
 
     inline double secondsSince(std::chrono::steady_clock::time_point t0)
     {
