@@ -611,6 +611,9 @@ namespace
     struct Measured
     {
         double medianUs{0}, meanUs{0}, bestMedianUs{0}, expPerQuery{0}, expPerSec{0}, bestExpPerSec{0};
+        /// Mean per query from whole passes over the query set, one clock pair per pass: free of the
+        /// per-query clock reads and of the timer's granularity on sub-microsecond queries.
+        double passMeanUs{0};
         std::size_t samples{0};
     };
     std::map<std::string, Measured> g_results;
@@ -676,6 +679,25 @@ namespace
             bestExp += static_cast<double>(queryExpansions[q]);
         }
         m.bestMedianUs = median(bestRun) * 1e6;
+        if (getenv("AVIN_DUMP")) for (std::size_t q = 0; q < numQueries; ++q) std::fprintf(stderr, "DUMP %s %zu %.3f %zu\n", name.c_str(), q, best[q]*1e6, queryExpansions[q]);
+        {
+            // Whole passes, timed as a block, for about as long as the per-query loop ran.
+            double extra = 0.0;
+            for (const double e : extraSeconds)
+                extra += e;
+            const std::size_t passes = std::max<std::size_t>(1, i / std::max<std::size_t>(1, numQueries));
+            double passTotal = 0.0;
+            for (std::size_t p = 0; p < passes; ++p)
+            {
+                double cost = 0.0;
+                const auto t0 = Clock::now();
+                for (std::size_t q = 0; q < numQueries; ++q)
+                    fn(q, cost);
+                passTotal += seconds(t0, Clock::now());
+                benchmark::DoNotOptimize(cost);
+            }
+            m.passMeanUs = (passTotal + extra * static_cast<double>(passes)) / static_cast<double>(passes * numQueries) * 1e6;
+        }
         m.bestExpPerSec = bestTotal > 0 ? bestExp / bestTotal : 0.0;
         state.counters["median_us"] = m.medianUs;
         state.counters["best_median_us"] = m.bestMedianUs;
@@ -965,12 +987,13 @@ namespace
         if (g_results.empty())
             return;
         std::printf("\n=== bench_search summary: per query; boost* = boost::astar_search (see the variants in the source) ===\n");
-        std::printf("%-40s %10s %10s %10s %10s %8s %8s\n", "benchmark", "median_us", "best_med", "mean_us",
-                    "exp/query", "Mexp/s", "best_M/s");
+        std::printf("%-40s %10s %10s %10s %10s %10s %8s %8s\n", "benchmark", "median_us", "best_med", "mean_us",
+                    "pass_mean", "exp/query", "Mexp/s", "best_M/s");
         for (const auto &[name, m] : g_results)
-            std::printf("%-40s %10.2f %10.2f %10.2f %10.0f %8.2f %8.2f\n", name.c_str(), m.medianUs, m.bestMedianUs,
-                        m.meanUs, m.expPerQuery, m.expPerSec / 1e6, m.bestExpPerSec / 1e6);
-        std::printf("\nratio boost/ours (> 1: ours faster)      %10s %10s %10s\n", "median", "best_med", "mean");
+            std::printf("%-40s %10.2f %10.2f %10.2f %10.2f %10.0f %8.2f %8.2f\n", name.c_str(), m.medianUs,
+                        m.bestMedianUs, m.meanUs, m.passMeanUs, m.expPerQuery, m.expPerSec / 1e6, m.bestExpPerSec / 1e6);
+        std::printf("\nratio boost/ours (> 1: ours faster)      %10s %10s %10s %10s\n", "median", "best_med", "mean",
+                    "pass_mean");
         for (const auto &[name, m] : g_results)
         {
             // <scenario>/<boost variant>/<heuristic> against <scenario>/ours/<heuristic>
@@ -987,8 +1010,8 @@ namespace
                 continue;
             const double r = m.medianUs / ours->medianUs;
             const bool overhead = tail == "start_is_goal";  // fixed cost only: no target
-            std::printf("%-40s %10.2f %10.2f %10.2f  %s\n", (name.substr(0, pos) + " " + tail + " " + variant).c_str(),
-                        r, m.bestMedianUs / ours->bestMedianUs, m.meanUs / ours->meanUs,
+            std::printf("%-40s %10.2f %10.2f %10.2f %10.2f  %s\n", (name.substr(0, pos) + " " + tail + " " + variant).c_str(),
+                        r, m.bestMedianUs / ours->bestMedianUs, m.meanUs / ours->meanUs, m.passMeanUs / ours->passMeanUs,
                         overhead ? "(fixed per-query cost)" : r >= 5.0 ? "target >= 5x: met" : "target >= 5x: MISSED");
         }
         std::printf("\ntargets (median over all samples)\n");

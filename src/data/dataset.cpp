@@ -10,6 +10,7 @@
 #include <mutex>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 #include "avin/grid/atomic_file.h"
@@ -97,15 +98,31 @@ namespace avin::data
         }
     }  // namespace
 
+    namespace
+    {
+        std::shared_ptr<const search::SE2LatticeGeometry> datasetGeometry(const GenerateOptions &o)
+        {
+            if (o.kind != DatasetKind::SE2)
+                return nullptr;
+            return std::make_shared<search::SE2LatticeGeometry>(o.footprint, o.resolution, 16);
+        }
+    }  // namespace
+
     Environment generateEnvironment(const GenerateOptions &o, int index)
     {
         validateOptions(o);
+        return generateEnvironment(o, index, datasetGeometry(o));
+    }
+
+    Environment generateEnvironment(const GenerateOptions &o, int index,
+                                    const std::shared_ptr<const search::SE2LatticeGeometry> &geom)
+    {
+        validateOptions(o);
+        if (o.kind == DatasetKind::SE2 && (!geom || geom->numHeadings() != 16))
+            throw std::invalid_argument("generateEnvironment: an SE(2) dataset needs a 16-heading lattice geometry");
         Rng rng(Rng::deriveSeed(o.seed, static_cast<std::uint64_t>(index)));
         const int c = o.size / 2;
         auto pick = [](const std::vector<int> &v, Rng &r) { return v[static_cast<std::size_t>(r.uniformInt(0, static_cast<std::int64_t>(v.size())))]; };
-        std::shared_ptr<const search::SE2LatticeGeometry> geom;
-        if (o.kind == DatasetKind::SE2)
-            geom = std::make_shared<search::SE2LatticeGeometry>(o.footprint, o.resolution, 16);
         for (int attempt = 0; attempt < MAX_ATTEMPTS; ++attempt)
         {
             Environment env;
@@ -161,6 +178,7 @@ namespace avin::data
         ds.environments.resize(static_cast<std::size_t>(o.numEnvironments));
         int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
         threads = std::max(1, std::min(threads, o.numEnvironments));
+        const auto geometry = datasetGeometry(o);  // shared, read-only, by all workers
         std::atomic<int> next{0}, done{0};
         std::exception_ptr failure;
         std::mutex failureMutex;
@@ -170,7 +188,7 @@ namespace avin::data
             {
                 try
                 {
-                    ds.environments[static_cast<std::size_t>(i)] = generateEnvironment(o, i);
+                    ds.environments[static_cast<std::size_t>(i)] = generateEnvironment(o, i, geometry);
                 }
                 catch (...)
                 {

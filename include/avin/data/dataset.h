@@ -6,11 +6,13 @@
 // See docs/DATASETS.md for the binary file format.
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "avin/grid/footprint.h"
 #include "avin/grid/occupancy_grid.h"
+#include "avin/search/se2_lattice.h"
 
 namespace avin::data
 {
@@ -86,6 +88,11 @@ namespace avin::data
 
     /** Generates environment @p index of a dataset (what generateDataset runs in parallel). */
     Environment generateEnvironment(const GenerateOptions &options, int index);
+    /** The same with the SE(2) lattice geometry built once by the caller (rasterising the footprint
+     *  costs about a third of an SE(2) environment); @p geometry must match options.footprint and
+     *  options.resolution with 16 headings, and is ignored for the 2D kinds. */
+    Environment generateEnvironment(const GenerateOptions &options, int index,
+                                    const std::shared_ptr<const search::SE2LatticeGeometry> &geometry);
 
     /** Binary format v1 (little-endian, FNV-1a 64 checksum). Written atomically. */
     void saveDataset(const Dataset &ds, const std::string &path);
