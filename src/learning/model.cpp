@@ -176,6 +176,20 @@ namespace avin::learning
         actions.assign(a.data_ptr<int>(), a.data_ptr<int>() + a.numel());
     }
 
+    void Model::values(data::WindowBatch &w, ValueLevels &out) const
+    {
+        c10::InferenceMode guard;
+        auto v = impl_->net->run(occupancyTensor(w, impl_->device), goalTensor(w, impl_->device)).values;
+        if (impl_->config.arch == NetworkConfig::Arch::HVIN && v.size(1) > 1)
+            v = v.narrow(1, 0, 1);  // the finest level only
+        v = v.to(torch::kCPU, torch::kFloat32).contiguous();
+        out.batch = static_cast<int>(v.size(0));
+        out.levels = static_cast<int>(v.size(1));
+        out.side = static_cast<int>(v.size(2));
+        out.windowSize = w.size;
+        out.data.assign(v.data_ptr<float>(), v.data_ptr<float>() + v.numel());
+    }
+
     data::BatchPolicy Model::policy() const
     {
         auto impl = impl_;

@@ -36,6 +36,35 @@ namespace avin::learning
         void logits(data::WindowBatch &windows, std::vector<float> &logits) const;
         /** Argmax action per window. */
         void act(data::WindowBatch &windows, std::vector<int> &actions) const;
+        /** Final state values of a forward pass, per window and level. Geometry of level l (0 = the
+         *  finest): `side` x `side` cells, each covering `cellSize(l)` x `cellSize(l)` window cells,
+         *  centred on the window centre (the robot): window cell (wx, wy) lies in level cell
+         *  ((wx - origin(l)) / cellSize(l), ...) when that is inside [0, side). VIN: one level of
+         *  side S; HVIN: its finest level (side S); AVIN: L levels of side s = S / 2^(L-1), level l
+         *  covering the central S / 2^(L-1-l) cells at 2^l window cells per level cell. */
+        struct ValueLevels
+        {
+            int batch{0};
+            int levels{0};
+            int side{0};
+            int windowSize{0};
+            std::vector<float> data;  ///< [batch][level][row = y][col = x]
+            int cellSize(int level) const
+            {
+                return 1 << level;
+            }
+            int origin(int level) const
+            {
+                return windowSize / 2 - side * cellSize(level) / 2;
+            }
+            float at(int b, int level, int row, int col) const
+            {
+                return data[((static_cast<std::size_t>(b) * levels + level) * side + row) * side + col];
+            }
+        };
+        /** Runs the network on @p windows and returns its final value maps (no logits). */
+        void values(data::WindowBatch &windows, ValueLevels &out) const;
+
         /** The network as a rollout policy. The Model must outlive the returned callback. */
         data::BatchPolicy policy() const;
 
