@@ -34,6 +34,20 @@ namespace avin::learning
             }
             return d;
         }
+
+        /** The start heading per window as int64 [B] (SE(2) networks); undefined for the 2D ones,
+         *  which ignore it. */
+        torch::Tensor headingTensor(const NetworkConfig &config, data::WindowBatch &w, const torch::Device &device)
+        {
+            if (!config.isSE2())
+                return {};
+            if (w.heading.size() != static_cast<std::size_t>(w.batch))
+                throw InputError("window batch", "heading",
+                                 "expected one start heading per window (" + std::to_string(w.batch) + "), got " +
+                                     std::to_string(w.heading.size()));
+            static_assert(sizeof(int) == 4, "WindowBatch::heading is read as int32");
+            return torch::from_blob(w.heading.data(), {w.batch}, torch::kInt32).to(device, torch::kLong);
+        }
     }  // namespace
 
     torch::Tensor occupancyTensor(data::WindowBatch &w, const torch::Device &device)
@@ -159,7 +173,9 @@ namespace avin::learning
     void Model::logits(data::WindowBatch &w, std::vector<float> &out) const
     {
         c10::InferenceMode guard;
-        auto l = impl_->net->forward(occupancyTensor(w, impl_->device), goalTensor(w, impl_->device))
+        auto l = impl_->net
+                     ->forward(occupancyTensor(w, impl_->device), goalTensor(w, impl_->device),
+                               headingTensor(impl_->config, w, impl_->device))
                      .to(torch::kCPU)
                      .contiguous();
         out.assign(l.data_ptr<float>(), l.data_ptr<float>() + l.numel());
@@ -168,7 +184,9 @@ namespace avin::learning
     void Model::act(data::WindowBatch &w, std::vector<int> &actions) const
     {
         c10::InferenceMode guard;
-        auto a = impl_->net->forward(occupancyTensor(w, impl_->device), goalTensor(w, impl_->device))
+        auto a = impl_->net
+                     ->forward(occupancyTensor(w, impl_->device), goalTensor(w, impl_->device),
+                               headingTensor(impl_->config, w, impl_->device))
                      .argmax(1)
                      .to(torch::kCPU)
                      .to(torch::kInt32)
@@ -179,7 +197,11 @@ namespace avin::learning
     void Model::values(data::WindowBatch &w, ValueLevels &out) const
     {
         c10::InferenceMode guard;
-        auto v = impl_->net->run(occupancyTensor(w, impl_->device), goalTensor(w, impl_->device)).values;
+        // AVIN-SE2: per level the max over orientations (the best heading at each cell).
+        auto v = impl_->net
+                     ->run(occupancyTensor(w, impl_->device), goalTensor(w, impl_->device),
+                           headingTensor(impl_->config, w, impl_->device), nullptr)
+                     .values;
         if (impl_->config.arch == NetworkConfig::Arch::HVIN && v.size(1) > 1)
             v = v.narrow(1, 0, 1);  // the finest level only
         v = v.to(torch::kCPU, torch::kFloat32).contiguous();

@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <iomanip>
 #include <limits>
+#include <locale>
 #include <sstream>
 
 #include "avin/grid/error.h"
@@ -81,6 +84,40 @@ namespace avin::learning
             return values;
         }
 
+        /// Strict decimal floating-point parsing (the whole string, finite, C locale).
+        double parseDouble(const std::string &field, const std::string &text)
+        {
+            if (text.empty() || text.size() > 40)
+                fail(field, "expected a number, got '" + text + "'");
+            std::istringstream in(text);
+            in.imbue(std::locale::classic());
+            double value = 0.0;
+            in >> value;
+            if (!in || in.peek() != std::char_traits<char>::eof() || !std::isfinite(value))
+                fail(field, "expected a finite number, got '" + text + "'");
+            return value;
+        }
+
+        /// The shortest decimal that parses back to exactly @p value.
+        std::string formatDouble(double value)
+        {
+            std::string text;
+            for (int precision = 1; precision <= 17; ++precision)
+            {
+                std::ostringstream out;
+                out.imbue(std::locale::classic());
+                out << std::setprecision(precision) << value;
+                text = out.str();
+                std::istringstream in(text);
+                in.imbue(std::locale::classic());
+                double back = 0.0;
+                in >> back;
+                if (back == value)
+                    break;
+            }
+            return text;
+        }
+
         std::string joinInts(const std::vector<int> &values)
         {
             std::string text;
@@ -96,10 +133,11 @@ namespace avin::learning
             return std::max(1, (5 * side) / 4);
         }
 
-        /// The paper's reward features per level: 1 / 2 / 6, Level-4: 10; further levels 10.
-        std::vector<int> paperLevelFeatures(int levels)
+        /// The paper's reward features per level: 1 / 2 / 6, Level-4: 10 (2D); 1 / 5 / 10 (SE(2));
+        /// further levels 10.
+        std::vector<int> paperLevelFeatures(int levels, bool se2)
         {
-            std::vector<int> features{1, 2, 6, 10};
+            std::vector<int> features = se2 ? std::vector<int>{1, 5, 10} : std::vector<int>{1, 2, 6, 10};
             // Clamp: levels may come from an untrusted file; validate() rejects it later.
             features.resize(static_cast<std::size_t>(std::clamp(levels, 1, NetworkConfig::MAX_LEVELS)), 10);
             return features;
@@ -116,6 +154,8 @@ namespace avin::learning
                 return "HVIN";
             case NetworkConfig::Arch::AVIN2D:
                 return "AVIN2D";
+            case NetworkConfig::Arch::AVINSE2:
+                return "AVINSE2";
         }
         fail("arch", "unknown architecture value " + std::to_string(static_cast<int>(arch)));
     }
@@ -129,7 +169,9 @@ namespace avin::learning
             return NetworkConfig::Arch::HVIN;
         if (key == "AVIN2D" || key == "AVIN-2D" || key == "AVIN")
             return NetworkConfig::Arch::AVIN2D;
-        fail("arch", "unknown architecture '" + name + "' (expected VIN, HVIN or AVIN2D)");
+        if (key == "AVINSE2" || key == "AVIN-SE2" || key == "AVIN3D" || key == "AVIN-3D")
+            return NetworkConfig::Arch::AVINSE2;
+        fail("arch", "unknown architecture '" + name + "' (expected VIN, HVIN, AVIN2D or AVINSE2)");
     }
 
     namespace
@@ -144,7 +186,12 @@ namespace avin::learning
             if (levels == 0)
                 levels = arch == Arch::VIN ? 1 : (mapSize >= 128 ? 4 : 3);
             config.levels = levels;
-            config.levelFeatures = paperLevelFeatures(levels);
+            config.levelFeatures = paperLevelFeatures(levels, arch == Arch::AVINSE2);
+            if (arch == Arch::AVINSE2)
+            {
+                config.numActions = 10;  // 8 moves + 2 turns
+                config.qChannels = 10;
+            }
             // Compute K only from sizes that make sense; validate() reports the rest.
             const bool sizesOk = mapSize > 0 && levels > 0 && levels <= NetworkConfig::MAX_LEVELS;
             const int coarseSide = sizesOk ? (mapSize >> (levels - 1)) : 0;
@@ -157,6 +204,7 @@ namespace avin::learning
                     config.K = sizesOk ? vinIterations(coarseSide) : 1;
                     break;
                 case Arch::AVIN2D:
+                case Arch::AVINSE2:
                     // 1.5 x VIN's K for an s x s map (authors: int(1.5 * k_values[s])).
                     config.K = sizesOk ? std::max(1, (3 * vinIterations(coarseSide)) / 2) : 1;
                     break;
@@ -174,9 +222,16 @@ namespace avin::learning
 
     int NetworkConfig::levelSize() const
     {
-        if (arch == Arch::AVIN2D && levels >= 1 && levels <= MAX_LEVELS)
+        if ((arch == Arch::AVIN2D || arch == Arch::AVINSE2) && levels >= 1 && levels <= MAX_LEVELS)
             return mapSize >> (levels - 1);
         return mapSize;
+    }
+
+    int NetworkConfig::levelOrientations(int level) const
+    {
+        if (arch != Arch::AVINSE2 || level < 1 || level > MAX_LEVELS)
+            return 1;
+        return numOrientations >> (level - 1);
     }
 
     void NetworkConfig::validate() const
@@ -186,7 +241,12 @@ namespace avin::learning
         checkRange("k", K, 1, MAX_K);
         checkRange("features", features, 1, MAX_FEATURES);
         checkRange("q_channels", qChannels, 1, 64);
-        if (numActions != 8)
+        if (arch == Arch::AVINSE2)
+        {
+            if (numActions != 10)
+                fail("actions", "the SE(2) network has 10 actions (8 moves, 2 turns), got " + std::to_string(numActions));
+        }
+        else if (numActions != 8)
             fail("actions", "the 2D networks have 8 actions (the eight neighbours), got " + std::to_string(numActions));
         if (mapSize % 2 != 0)
             fail("map_size", "must be even (the robot sits at cell S/2), got " + std::to_string(mapSize));
@@ -208,6 +268,7 @@ namespace avin::learning
                 break;
             }
             case Arch::AVIN2D:
+            case Arch::AVINSE2:
             {
                 checkRange("levels", levels, 2, MAX_LEVELS);
                 // s = S / 2^(levels-1) must be a multiple of 4: level l fills the block
@@ -215,7 +276,7 @@ namespace avin::learning
                 // coarse cells m-1 and s-m.
                 const int factor = 4 << (levels - 1);
                 if (mapSize % factor != 0)
-                    fail("map_size", "AVIN2D with " + std::to_string(levels) +
+                    fail("map_size", archName(arch) + " with " + std::to_string(levels) +
                                          " levels needs S to be a positive multiple of 4 * 2^(levels-1) = " +
                                          std::to_string(factor) + " (each level map has s = S / 2^(levels-1) cells, " +
                                          "a multiple of 4), got " + std::to_string(mapSize));
@@ -224,6 +285,20 @@ namespace avin::learning
                                                std::to_string(levelFeatures.size()));
                 for (std::size_t l = 0; l < levelFeatures.size(); ++l)
                     checkRange("level_features[" + std::to_string(l) + "]", levelFeatures[l], 1, 256);
+                if (arch == Arch::AVINSE2)
+                {
+                    checkRange("orientations", numOrientations, 4, 256);
+                    // Orientation o of level l+1 stands for {2o, 2o+1} of level l.
+                    const int factor = 1 << (levels - 1);
+                    if (numOrientations % factor != 0 || numOrientations / factor < 2)
+                        fail("orientations", "with " + std::to_string(levels) + " levels needs a multiple of 2^(levels-1) = " +
+                                                 std::to_string(factor) + " with at least 2 orientations at the top level, got " +
+                                                 std::to_string(numOrientations));
+                    if (footprint != "centauro")
+                        fail("footprint", "unknown footprint '" + footprint + "' (built in: centauro)");
+                    if (!std::isfinite(resolution) || !(resolution > 0.0) || resolution > 100.0)
+                        fail("resolution", "must be a finite cell size in (0, 100] metres, got " + formatDouble(resolution));
+                }
                 break;
             }
         }
@@ -241,10 +316,16 @@ namespace avin::learning
         d["actions"] = std::to_string(numActions);
         if (arch == Arch::HVIN)
             d["refine_iterations"] = std::to_string(refineIterations);
-        if (arch == Arch::AVIN2D)
+        if (arch == Arch::AVIN2D || arch == Arch::AVINSE2)
         {
             d["level_features"] = joinInts(levelFeatures);
             d["shared_transition"] = sharedTransition ? "true" : "false";
+        }
+        if (arch == Arch::AVINSE2)
+        {
+            d["orientations"] = std::to_string(numOrientations);
+            d["footprint"] = footprint;
+            d["resolution"] = formatDouble(resolution);
         }
         return d;
     }
@@ -268,6 +349,7 @@ namespace avin::learning
         // Start from the defaults without validating them: the description may fix what the
         // defaults alone would reject (e.g. level_features for a non-default level count).
         NetworkConfig config = paperDefaults(arch, mapSize, levels);
+        const bool avin = arch == Arch::AVIN2D || arch == Arch::AVINSE2;
         for (const auto &[key, value] : description)
         {
             if (key == "arch" || key == "map_size" || key == "levels")
@@ -282,10 +364,16 @@ namespace avin::learning
                 config.numActions = parseInt(key, value);
             else if (key == "refine_iterations" && arch == Arch::HVIN)
                 config.refineIterations = parseInt(key, value);
-            else if (key == "level_features" && arch == Arch::AVIN2D)
+            else if (key == "level_features" && avin)
                 config.levelFeatures = parseIntList(key, value);
-            else if (key == "shared_transition" && arch == Arch::AVIN2D)
+            else if (key == "shared_transition" && avin)
                 config.sharedTransition = parseBool(key, value);
+            else if (key == "orientations" && arch == Arch::AVINSE2)
+                config.numOrientations = parseInt(key, value);
+            else if (key == "footprint" && arch == Arch::AVINSE2)
+                config.footprint = value;
+            else if (key == "resolution" && arch == Arch::AVINSE2)
+                config.resolution = parseDouble(key, value);
             else
                 fail(key, "unknown key for " + archName(arch));
         }

@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "avin/grid/error.h"
+#include "avin_se2.h"
 
 namespace avin::learning
 {
@@ -26,23 +27,29 @@ namespace avin::learning
             return torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, kernel).padding(kernel / 2).bias(bias));
         }
 
-        /// A raw Bellman kernel with the default Conv2d init (kaiming_uniform, a = sqrt(5), i.e.
-        /// U(+-1/sqrt(fan_in))), for the reward half that the authors keep in a Conv2d.
-        torch::Tensor defaultInitKernel(int out, int in)
+        /// second(first(x)) for a conv @p first followed by a 1x1 conv @p second (weight
+        /// @p secondWeight, optional @p secondBias), evaluated as one convolution with the
+        /// composed kernel. Exact (no nonlinearity in between, the 1x1 conv has no padding), same
+        /// parameters and gradients, but the wide intermediate map is never materialised: for
+        /// VIN's 150-channel hidden layer at 32 x 32 that is a 79 MB tensor per batch of 128.
+        torch::Tensor composedConv(const torch::Tensor &x, const torch::nn::Conv2d &first,
+                                   const torch::Tensor &secondWeight, const torch::Tensor &secondBias)
         {
-            torch::Tensor weight = torch::empty({out, in, 3, 3});
-            torch::nn::init::kaiming_uniform_(weight, std::sqrt(5.0));
-            return weight;
+            const auto &w1 = first->weight;  // [W, Cin, k, k]
+            auto w2 = secondWeight.reshape({secondWeight.size(0), secondWeight.size(1)});  // [F, W]
+            auto kernel = torch::matmul(w2, w1.reshape({w1.size(0), -1})).view({w2.size(0), w1.size(1), w1.size(2), w1.size(3)});
+            torch::Tensor bias = first->bias.defined() ? torch::matmul(w2, first->bias) : torch::Tensor();
+            if (secondBias.defined())
+                bias = bias.defined() ? bias + secondBias : secondBias;
+            const std::int64_t pad = w1.size(2) / 2;  // 'same' padding, as conv() builds it
+            return torch::conv2d(x, kernel, bias, 1, torch::IntArrayRef{pad, pad});
         }
+    }  // namespace
 
-        std::string shapeText(const torch::Tensor &tensor)
+    namespace detail
+    {
+        namespace
         {
-            std::string text = "[";
-            for (std::int64_t d = 0; d < tensor.dim(); ++d)
-                text += (d ? ", " : "") + std::to_string(tensor.size(d));
-            return text + "]";
-        }
-
         /// max over one dimension with amax's gradient (split evenly between tied maxima), but a
         /// float-only backward: ATen's amax backward converts its mask to int64 and back, which
         /// made it half of VIN's iteration time; this is 20-25 % faster (measured, same grads).
@@ -66,6 +73,25 @@ namespace avin::learning
             }
         };
 
+        }  // namespace
+
+        /// A raw Bellman kernel with the default Conv2d init (kaiming_uniform, a = sqrt(5), i.e.
+        /// U(+-1/sqrt(fan_in))), for the reward half that the authors keep in a Conv2d.
+        torch::Tensor defaultInitKernel(int out, int in)
+        {
+            torch::Tensor weight = torch::empty({out, in, 3, 3});
+            torch::nn::init::kaiming_uniform_(weight, std::sqrt(5.0));
+            return weight;
+        }
+
+        std::string shapeText(const torch::Tensor &tensor)
+        {
+            std::string text = "[";
+            for (std::int64_t d = 0; d < tensor.dim(); ++d)
+                text += (d ? ", " : "") + std::to_string(tensor.size(d));
+            return text + "]";
+        }
+
         /// V = max over the Q channels of [B, C * A, H, W] viewed as [B, C, A, H, W] -> [B, C, H, W].
         torch::Tensor maxOverActions(const torch::Tensor &q, std::int64_t groups, std::int64_t actions)
         {
@@ -85,24 +111,6 @@ namespace avin::learning
             return torch::conv2d(values, weight, {}, 1, torch::IntArrayRef{padding, padding});
         }
 
-        /// second(first(x)) for a conv @p first followed by a 1x1 conv @p second (weight
-        /// @p secondWeight, optional @p secondBias), evaluated as one convolution with the
-        /// composed kernel. Exact (no nonlinearity in between, the 1x1 conv has no padding), same
-        /// parameters and gradients, but the wide intermediate map is never materialised: for
-        /// VIN's 150-channel hidden layer at 32 x 32 that is a 79 MB tensor per batch of 128.
-        torch::Tensor composedConv(const torch::Tensor &x, const torch::nn::Conv2d &first,
-                                   const torch::Tensor &secondWeight, const torch::Tensor &secondBias)
-        {
-            const auto &w1 = first->weight;  // [W, Cin, k, k]
-            auto w2 = secondWeight.reshape({secondWeight.size(0), secondWeight.size(1)});  // [F, W]
-            auto kernel = torch::matmul(w2, w1.reshape({w1.size(0), -1})).view({w2.size(0), w1.size(1), w1.size(2), w1.size(3)});
-            torch::Tensor bias = first->bias.defined() ? torch::matmul(w2, first->bias) : torch::Tensor();
-            if (secondBias.defined())
-                bias = bias.defined() ? bias + secondBias : secondBias;
-            const std::int64_t pad = w1.size(2) / 2;  // 'same' padding, as conv() builds it
-            return torch::conv2d(x, kernel, bias, 1, torch::IntArrayRef{pad, pad});
-        }
-
         torch::Tensor centreCrop(const torch::Tensor &map, std::int64_t side)
         {
             const std::int64_t lo = map.size(2) / 2 - side / 2;
@@ -113,7 +121,14 @@ namespace avin::learning
         {
             return value >= 0 ? value / 2 : -((1 - value) / 2);
         }
-    }  // namespace
+    }  // namespace detail
+
+    using detail::centreCrop;
+    using detail::defaultInitKernel;
+    using detail::floorDiv2;
+    using detail::maxOverActions;
+    using detail::shapeText;
+    using detail::valueConv;
 
     // ---------------------------------------------------------------------------------------
     const torch::Tensor &ForwardTrace::at(const std::string &stage) const
@@ -137,6 +152,15 @@ namespace avin::learning
     {
         ForwardTrace result;
         NetworkOutput output = run(occupancy, goal, &result);
+        result.stages["logits"] = output.logits;
+        return result;
+    }
+
+    ForwardTrace PlanningNetworkImpl::trace(const torch::Tensor &occupancy, const torch::Tensor &goal,
+                                            const torch::Tensor &heading)
+    {
+        ForwardTrace result;
+        NetworkOutput output = run(occupancy, goal, heading, &result);
         result.stages["logits"] = output.logits;
         return result;
     }
@@ -180,6 +204,8 @@ namespace avin::learning
                 return PlanningNetwork(std::shared_ptr<PlanningNetworkImpl>(std::make_shared<HvinImpl>(config)));
             case NetworkConfig::Arch::AVIN2D:
                 return PlanningNetwork(std::shared_ptr<PlanningNetworkImpl>(std::make_shared<Avin2dImpl>(config)));
+            case NetworkConfig::Arch::AVINSE2:
+                return PlanningNetwork(std::shared_ptr<PlanningNetworkImpl>(std::make_shared<AvinSe2Impl>(config)));
         }
         throw InputError("network config", "arch", "unknown architecture");
     }

@@ -1,6 +1,7 @@
 #pragma once
 // Internal header (includes Torch): the 2D planning networks VIN, HVIN and AVIN-2D as LibTorch
-// modules behind one type-erased base, PlanningNetwork. Users and the OMPL layer see only the
+// modules behind one type-erased base, PlanningNetwork (AVIN-SE2, the same base with a start
+// heading and 10 actions, is in avin_se2.h). Users and the OMPL layer see only the
 // Torch-free NetworkConfig; training, serialization and rollout build on this header.
 //
 // Inputs: occupancy [B, 1, S, S] (1 = obstacle; cells outside the world already 1) and goal
@@ -37,10 +38,14 @@ namespace avin::learning
 
     struct NetworkOutput
     {
-        torch::Tensor logits;  ///< [B, 8]
+        torch::Tensor logits;  ///< [B, 8] (AVIN-SE2: [B, 10])
         /// Final state values: VIN and HVIN [B, 1, S, S] (the finest level), AVIN [B, L, s, s]
-        /// (channel l-1 = Level-l, each in its own frame).
+        /// (channel l-1 = Level-l, each in its own frame); AVIN-SE2: the same [B, L, s, s], each
+        /// cell holding the max over that level's orientations (the best heading).
         torch::Tensor values;
+        /// AVIN-SE2 only: the final values per level with their orientation axis,
+        /// [B, O_l, s, s] for level l (index l-1).
+        std::vector<torch::Tensor> orientedValues;
     };
 
     /// Base of the three networks. Module::name() is the architecture name ("VIN", "HVIN",
@@ -57,13 +62,35 @@ namespace avin::learning
         {
             return run(occupancy, goal, nullptr).logits;
         }
+        /// Logits [B, numActions] with the start heading per sample (int64 [B]; the 2D networks
+        /// ignore it, AVIN-SE2 needs it).
+        torch::Tensor forward(const torch::Tensor &occupancy, const torch::Tensor &goal, const torch::Tensor &heading)
+        {
+            return run(occupancy, goal, heading, nullptr).logits;
+        }
 
         /// Logits and final values; records the named stages into @p trace when it is not null.
+        /// (AVIN-SE2 throws avin::InputError here: it needs the start heading.)
         virtual NetworkOutput run(const torch::Tensor &occupancy, const torch::Tensor &goal,
                                   ForwardTrace *trace = nullptr) = 0;
+        /// The same with the start heading per sample (int64 [B], 0 .. numOrientations-1). The
+        /// 2D networks ignore @p heading (it may be undefined).
+        virtual NetworkOutput run(const torch::Tensor &occupancy, const torch::Tensor &goal, const torch::Tensor &heading,
+                                  ForwardTrace *trace)
+        {
+            (void)heading;
+            return run(occupancy, goal, trace);
+        }
 
         /// run() with a fresh trace; the logits are stage "logits".
         ForwardTrace trace(const torch::Tensor &occupancy, const torch::Tensor &goal);
+        ForwardTrace trace(const torch::Tensor &occupancy, const torch::Tensor &goal, const torch::Tensor &heading);
+
+        /// True when run() needs the start heading (AVIN-SE2).
+        bool needsHeading() const
+        {
+            return config_.isSE2();
+        }
 
         const NetworkConfig &config() const
         {
@@ -94,6 +121,25 @@ namespace avin::learning
     /// flattened row-major to [B, 9]: the reactive policy's input.
     torch::Tensor centreNeighbourhood(const torch::Tensor &values, std::int64_t channel = 0);
 
+    /// Building blocks shared by the AVIN networks (networks.cpp).
+    namespace detail
+    {
+        /// V = max over the Q channels of [B, C * A, H, W] viewed as [B, C, A, H, W] -> [B, C, H, W],
+        /// with a float-only backward (split evenly between tied maxima).
+        torch::Tensor maxOverActions(const torch::Tensor &q, std::int64_t groups, std::int64_t actions);
+        /// A 3x3 convolution of a map with few input channels (the Bellman update), on CPU through
+        /// ATen's native im2col path (faster than oneDNN here, mostly in the backward pass).
+        torch::Tensor valueConv(const torch::Tensor &values, const torch::Tensor &weight, std::int64_t padding);
+        /// A raw 3x3 Bellman kernel [out, in, 3, 3] with the default Conv2d init.
+        torch::Tensor defaultInitKernel(int out, int in);
+        /// The central side x side crop of [B, C, H, W].
+        torch::Tensor centreCrop(const torch::Tensor &map, std::int64_t side);
+        /// floor(value / 2) for negative values too.
+        std::int64_t floorDiv2(std::int64_t value);
+        /// "[a, b, c]".
+        std::string shapeText(const torch::Tensor &tensor);
+    }  // namespace detail
+
     /// Value iteration network (Tamar et al.). Reward: conv 3x3 (2 -> features, bias), conv 1x1
     /// (features -> 1, no bias). VI: K updates Q = conv3x3([R, V]) (pad 1, A_q channels, no
     /// bias), V = max_a Q, from V = 0. Transition kernel zero-initialised (authors' code).
@@ -101,6 +147,7 @@ namespace avin::learning
     {
     public:
         explicit VinImpl(const NetworkConfig &config);
+        using PlanningNetworkImpl::run;
         NetworkOutput run(const torch::Tensor &occupancy, const torch::Tensor &goal,
                           ForwardTrace *trace = nullptr) override;
 
@@ -122,6 +169,7 @@ namespace avin::learning
     {
     public:
         explicit HvinImpl(const NetworkConfig &config);
+        using PlanningNetworkImpl::run;
         NetworkOutput run(const torch::Tensor &occupancy, const torch::Tensor &goal,
                           ForwardTrace *trace = nullptr) override;
 
@@ -198,6 +246,7 @@ namespace avin::learning
     {
     public:
         explicit Avin2dImpl(const NetworkConfig &config);
+        using PlanningNetworkImpl::run;
         NetworkOutput run(const torch::Tensor &occupancy, const torch::Tensor &goal,
                           ForwardTrace *trace = nullptr) override;
 

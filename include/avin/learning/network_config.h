@@ -1,5 +1,5 @@
 #pragma once
-// NetworkConfig: the architecture of one planning network (VIN, HVIN or AVIN-2D), Torch-free so
+// NetworkConfig: the architecture of one planning network (VIN, HVIN, AVIN-2D or AVIN-SE2), Torch-free so
 // that tools, model cards and the OMPL layer can read, write and validate it without LibTorch.
 //
 // Geometry (all networks): the input is an S x S robot-centred window, the robot at cell
@@ -7,6 +7,10 @@
 // all have s = S / 2^(levels-1) cells per side: Level-1 is the central s x s crop at full
 // resolution, each next level halves the resolution and doubles the covered side, the top level
 // covers the whole window. In level-(l+1) coordinates level l is the block [m, s-m), m = s/4.
+//
+// AVIN-SE2 (the paper's "3D" variant) adds an orientation axis: level l has
+// numOrientations / 2^(l-1) orientations (16 / 8 / 4), orientation o of level l+1 standing for
+// orientations {2o, 2o+1} of level l (see src/learning/avin_se2.h).
 #include <map>
 #include <string>
 #include <vector>
@@ -19,7 +23,8 @@ namespace avin::learning
         {
             VIN,    ///< Tamar et al.: one level, the whole window at full resolution
             HVIN,   ///< Tamar et al.'s appendix: VI on down-sampled copies, coarse to fine
-            AVIN2D  ///< the paper: levels of abstraction with learned features
+            AVIN2D,  ///< the paper: levels of abstraction with learned features
+            AVINSE2  ///< the paper's SE(2) ("3D") variant: footprint poses (x, y, heading)
         };
 
         /// Hard limits for configs read from untrusted files (model cards): a guard against
@@ -41,18 +46,30 @@ namespace avin::learning
         /// Width of the hidden reward features (Tamar's l_h = 150).
         int features = 150;
         /// Q channels of each Bellman convolution (A_q): 9 = 8 moves + stay, as in the authors'
-        /// code for all three networks; V = max over them.
+        /// code for the 2D networks; AVIN-SE2: 10 (8 moves + 2 turns, the paper's actions);
+        /// V = max over them.
         int qChannels = 9;
-        /// Output logits: the 8 moves of the 2D grid world.
+        /// Output logits: the 8 moves of the 2D grid world; AVIN-SE2: 10 (moves 0..7, turn -1,
+        /// turn +1: the lattice's action order, search/se2_lattice.h).
         int numActions = 8;
         /// AVIN only: reward features (and abstraction-map channels for levels >= 2) per level;
-        /// the paper's 1 / 2 / 6, Level-4: 10.
+        /// the paper's 1 / 2 / 6, Level-4: 10 (2D); 1 / 5 / 10, Level-4: 10 (SE(2)).
         std::vector<int> levelFeatures{1, 2, 6};
         /// HVIN only: Bellman updates on each finer level (Tamar: 2).
         int refineIterations = 2;
         /// AVIN only: one value-transition kernel for all levels (the authors' code) or one per
         /// level.
         bool sharedTransition = true;
+        /// AVIN-SE2 only: orientations of Level-1 (the lattice's headings, 16); level l has
+        /// numOrientations / 2^(l-1) (16 / 8 / 4), so it must be divisible by 2^(levels-1) with
+        /// at least 2 orientations at the top level.
+        int numOrientations = 16;
+        /// AVIN-SE2 only: the robot whose wheel cells the footprint transform sums, by name
+        /// (the built-in "centauro": wheels at (+-0.4 m, +-0.4 m)), and the metres per Level-1
+        /// cell of the lattice it plans on (0.2 m). Fixed, not learned: they only define the
+        /// footprint kernels.
+        std::string footprint = "centauro";
+        double resolution = 0.2;
 
         /// The paper's defaults for @p arch at window size @p mapSize. @p levels = 0 picks the
         /// paper's level count (VIN 1; HVIN and AVIN 3, or 4 from S = 128 on). K: VIN 1.25 S
@@ -63,17 +80,29 @@ namespace avin::learning
 
         /// Side of each level map: AVIN s = S / 2^(levels-1); VIN and HVIN the finest side S.
         int levelSize() const;
+        /// AVIN-SE2: orientations of level @p level (1-based): numOrientations / 2^(level-1);
+        /// 1 for the 2D networks.
+        int levelOrientations(int level) const;
+        /// True for the SE(2) network (inputs carry a start heading; 10 actions).
+        bool isSE2() const
+        {
+            return arch == Arch::AVINSE2;
+        }
 
         /// Throws avin::InputError naming the field and what is wrong: sizes must be positive
         /// and within the MAX_* limits; AVIN needs S to be a multiple of 4 * 2^(levels-1) (so
         /// that m = s/4 >= 1 cell) and one feature count per level; HVIN needs S divisible by
-        /// 2^(levels-1) with a coarsest side >= 2; numActions must be 8.
+        /// 2^(levels-1) with a coarsest side >= 2; numActions must be 8 (AVIN-SE2: 10);
+        /// AVIN-SE2 needs S as AVIN2D, numOrientations divisible by 2^(levels-1) with >= 2 at
+        /// the top level, a known footprint and a positive finite resolution.
         void validate() const;
 
         /// Flat key -> value description of the fields that matter for @p arch (for model
         /// cards and architecture checks when loading weights). Keys: arch, map_size, k,
         /// levels, features, q_channels, actions, and for HVIN refine_iterations, for AVIN
-        /// level_features ("1,2,6") and shared_transition ("true"/"false").
+        /// level_features ("1,2,6") and shared_transition ("true"/"false"), for AVIN-SE2 also
+        /// orientations ("16"), footprint ("centauro") and resolution ("0.2", shortest
+        /// round-trip decimal).
         std::map<std::string, std::string> describe() const;
 
         /// Inverse of describe(): unknown keys, malformed numbers and invalid configs throw
@@ -87,10 +116,10 @@ namespace avin::learning
         }
     };
 
-    /// "VIN", "HVIN", "AVIN2D".
+    /// "VIN", "HVIN", "AVIN2D", "AVINSE2".
     std::string archName(NetworkConfig::Arch arch);
 
-    /// Inverse of archName(), case-insensitive, also accepting "AVIN" and "AVIN-2D"; throws
-    /// avin::InputError for anything else.
+    /// Inverse of archName(), case-insensitive, also accepting "AVIN" and "AVIN-2D" (AVIN2D),
+    /// "AVIN-SE2" and "AVIN3D" (AVINSE2); throws avin::InputError for anything else.
     NetworkConfig::Arch parseArch(const std::string &name);
 }  // namespace avin::learning
