@@ -414,6 +414,14 @@ namespace avin::planning
                     if (existing.first == param)
                         fail(v.line, "'" + key + "' set twice for the same instance (first on line " +
                                          std::to_string(existing.second.line) + ")");
+                // File parameters of this library's planners are relative to the cfg, like world/robot.
+                if (param == "model" || param == "calibration")
+                {
+                    CfgValue resolved = v;
+                    resolved.value = resolve(v.value);
+                    pc.params.emplace_back(param, resolved);
+                    return;
+                }
                 pc.params.emplace_back(param, v);
             }
 

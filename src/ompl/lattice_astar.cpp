@@ -252,10 +252,6 @@ namespace avin::planning
         if (ptc)
             return ob::PlannerStatus::TIMEOUT;
 
-        const auto t0 = std::chrono::steady_clock::now();
-        const search::SE2Heuristic h(env, gp.ix, gp.iy, gp.heading, heuristic_);
-        heuristicTime_ = detail::secondsSince(t0);
-
         const int startId = env.stateId(sp.ix, sp.iy, sp.heading);
         const int goalId = env.stateId(gp.ix, gp.iy, gp.heading);
         // Closest expanded pose to the target state: the end of an approximate solution. The SE(2)
@@ -285,23 +281,22 @@ namespace avin::planning
             }
             return false;
         };
-        search::SearchOptions options;
-        options.weight = weight_;
-        options.checkInterval = detail::CHECK_INTERVAL;
-        options.stop = [&ptc] { return ptc(); };
-        OMPL_DEBUG("%s: lattice A* from (%d, %d, %d) to (%d, %d, %d), heuristic %s, weight %g", getName().c_str(),
+        LatticeQuery query{startId, goalId, gp, isGoal, &best, {}};
+        query.options.weight = weight_;
+        query.options.checkInterval = detail::CHECK_INTERVAL;
+        query.options.stop = [&ptc] { return ptc(); };
+        OMPL_DEBUG("%s: lattice search from (%d, %d, %d) to (%d, %d, %d), heuristic %s, weight %g", getName().c_str(),
                    sp.ix, sp.iy, sp.heading, gp.ix, gp.iy, gp.heading, getHeuristic().c_str(), weight_);
-        const auto t1 = std::chrono::steady_clock::now();
-        const search::SearchResult result = astar_->solve(startId, isGoal, h, options);
-        searchTime_ = detail::secondsSince(t1);
+        const LatticeOutcome outcome = searchLattice(query);
+        const search::SearchResult &result = outcome.result;
         expansions_ = result.stats.expansions;
         generated_ = result.stats.generated;
 
         const bool reached = result.found;
-        const std::vector<int> ids = reached ? result.path : astar_->pathTo(best);
+        const std::vector<int> &ids = outcome.ids;
         if (ids.empty())
             return result.stopped ? ob::PlannerStatus::TIMEOUT : ob::PlannerStatus::APPROXIMATE_SOLUTION;
-        latticeCost_ = frame.toMetres(astar_->cost(ids.back()));
+        latticeCost_ = frame.toMetres(outcome.cost);
 
         // The path: exact start, lattice poses, exact goal (lattice end poses equal to the given
         // states are replaced by them, so the path starts and ends exactly where asked).
@@ -334,6 +329,22 @@ namespace avin::planning
             getName().c_str(), approximate ? "approximate" : "exact", path->getStateCount(), path->length(),
             result.stats.expansions, 1e3 * getSearchTime(), 1e3 * getHeuristicTime());
         return {true, approximate};
+    }
+
+    LatticeAStar::LatticeOutcome LatticeAStar::searchLattice(const LatticeQuery &q)
+    {
+        const auto &env = *world_->lattice;
+        const auto t0 = std::chrono::steady_clock::now();
+        const search::SE2Heuristic h(env, q.goal.ix, q.goal.iy, q.goal.heading, heuristic_);
+        heuristicTime_ = detail::secondsSince(t0);
+        const auto t1 = std::chrono::steady_clock::now();
+        LatticeOutcome out;
+        out.result = astar_->solve(q.startId, q.isGoal, h, q.options);
+        searchTime_ = detail::secondsSince(t1);
+        out.ids = out.result.found ? out.result.path : astar_->pathTo(*q.nearest);
+        if (!out.ids.empty())
+            out.cost = astar_->cost(out.ids.back());
+        return out;
     }
 
     void LatticeAStar::getPlannerData(ob::PlannerData &data) const

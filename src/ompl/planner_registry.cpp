@@ -62,6 +62,7 @@
 #include "avin/grid/error.h"
 #include "avin/ompl/benchmark_config.h"
 #include "avin/ompl/grid2d_astar.h"
+#include "avin/ompl/avin_guided_search.h"
 #include "avin/ompl/lattice_astar.h"
 #include "avin/ompl/plugin.h"
 
@@ -373,8 +374,10 @@ namespace avin::planning
     {
         r.add<LatticeAStar>("latticeastar", "AVIN-OMPL LatticeAStar: A* on the SE(2) footprint lattice (optimal on the lattice)");
         r.add<Grid2DAStar>("grid2dastar", "AVIN-OMPL Grid2DAStar: 8-connected A* on the 2D grid (realvector2 problems)");
-        // r.add<AVINRollout>("avinrollout", "...");          (added with the learned planners)
-        // r.add<AVINGuidedSearch>("avinguided", "...");
+        r.add<AVINGuidedSearch>("avinguided",
+                                "AVIN-OMPL AVINGuidedSearch: focal / weighted search on the SE(2) lattice guided by an AVIN "
+                                "value map (complete; focal: cost <= bound x optimal)");
+        // r.add<AVINRollout>("avinrollout", "...");  (needs the AVIN-SE2 model)
     }
 
     // ---------------------------------------------------------------------------------------------

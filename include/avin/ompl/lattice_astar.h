@@ -1,6 +1,7 @@
 #pragma once
 // LatticeAStar: A* over the SE(2) lattice of the AVIN paper, as an OMPL planner.
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -114,6 +115,30 @@ namespace avin::planning
         }
 
     protected:
+        /** \brief One lattice query, as solveImpl() hands it to searchLattice(). */
+        struct LatticeQuery
+        {
+            int startId;
+            int goalId;
+            LatticePose goal;
+            /** Goal test; also counts expansions and tracks the expanded pose nearest the target. */
+            std::function<bool(int)> isGoal;
+            /** The nearest expanded pose so far (valid after the search): an approximate path's end. */
+            const int *nearest;
+            search::SearchOptions options;  ///< weight, stop callback, check interval
+        };
+        /** \brief What searchLattice() found: the search result, and the lattice path and its cost
+            in cells (to the goal, or to *query.nearest when the goal was not reached). */
+        struct LatticeOutcome
+        {
+            search::SearchResult result;
+            std::vector<int> ids;
+            double cost{search::INFINITE_COST};
+        };
+        /** \brief The search itself (A* with the configured heuristic and weight); derived planners
+            replace it (AVINGuidedSearch). Sets the heuristic time. */
+        virtual LatticeOutcome searchLattice(const LatticeQuery &query);
+
         /** \brief The solve() body; exceptions are caught by solve(). */
         ompl::base::PlannerStatus solveImpl(const ompl::base::PlannerTerminationCondition &ptc);
         /** \brief Finds the nearest valid lattice pose connected to @p state by a valid motion (from

@@ -152,6 +152,16 @@ namespace avin::search
             return r.query == query_ ? r.g : INFINITE_COST;
         }
 
+        /** Path from the last query's start to @p s (empty if not reached). */
+        std::vector<int> pathTo(int s) const
+        {
+            return states_[static_cast<std::size_t>(s)].query == query_ ? extractPath(s) : std::vector<int>{};
+        }
+        const Env &environment() const
+        {
+            return env_;
+        }
+
     private:
         static constexpr double EPS = 1e-9;
         struct Record

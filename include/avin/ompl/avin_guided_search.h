@@ -1,0 +1,117 @@
+#pragma once
+// AVINGuidedSearch: complete, bounded-suboptimal search over the SE(2) lattice, guided by an AVIN
+// value map. Torch-free header (the network sits behind avin::learning::Model).
+#include <memory>
+#include <string>
+
+#include "avin/ompl/lattice_astar.h"
+#include "avin/search/focal_search.h"
+
+namespace avin::learning
+{
+    class Model;
+    class ValueCalibration;
+}  // namespace avin::learning
+
+namespace avin::planning
+{
+    /**
+       @anchor gAVINGuidedSearch
+       @par Short description
+       The lattice, anchors, goal handling and approximate solutions of LatticeAStar, with the search
+       guided by an AVIN network:
+       - mode "focal" (default): focal search. OPEN is ordered by the admissible `heuristic`
+         (default dijkstra2d_turn, the strongest classical one); among the states with f <= bound x
+         f_min the one with the least *guide* estimate is expanded. Cost <= bound x the lattice
+         optimum, complete. The guide (`guide`): "avin" = the calibrated AVIN value map (run
+         `network_calls` times per query, default once, centred on the start; see
+         avin::learning::ValueMap) plus the turn cost to the goal heading; "classical" = the
+         admissible heuristic itself (the ablation without a network).
+       - mode "weighted": weighted A* with f = g + bound x h_guide (h_guide as above). Complete, but
+         the guide is not admissible, so there is no cost bound; reported for comparison.
+       The network sees the lattice's any-heading-free cells as its 2D map (the cells where some
+       heading of the footprint is valid), the same relaxation the dijkstra2d heuristics use.
+
+       Parameters: mode, bound (>= 1), guide, heuristic, model (file), calibration (file; default
+       <model>.calib.json), network_calls. Progress: expansions, network calls, inference time.
+
+       @par External documentation
+       J. Pearl, J. H. Kim, Studies in Semi-Admissible Heuristics, IEEE TPAMI 4(4), 1982 (focal
+       search). D. Schleich, T. Klamt, S. Behnke, Value Iteration Networks on Multiple Levels of
+       Abstraction, RSS 2019.
+    */
+    /** \brief AVIN-guided bounded-suboptimal search over the SE(2) footprint lattice */
+    class AVINGuidedSearch : public LatticeAStar
+    {
+    public:
+        explicit AVINGuidedSearch(const ompl::base::SpaceInformationPtr &si, FootprintWorldPtr world = nullptr);
+        ~AVINGuidedSearch() override;
+
+        void setup() override;
+        void clear() override;
+        void getPlannerData(ompl::base::PlannerData &data) const override;
+
+        /** \brief focal | weighted. @throws std::invalid_argument otherwise. */
+        void setMode(const std::string &mode);
+        std::string getMode() const;
+        /** \brief The suboptimality bound (focal) or heuristic weight (weighted), >= 1. */
+        void setBound(double bound);
+        double getBound() const
+        {
+            return bound_;
+        }
+        /** \brief avin | classical. */
+        void setGuide(const std::string &guide);
+        std::string getGuide() const;
+        /** \brief Model file (AVIN-2D, VIN or HVIN); loaded at setup(). */
+        void setModel(const std::string &path);
+        std::string getModel() const
+        {
+            return modelPath_;
+        }
+        /** \brief Calibration file; "" = <model>.calib.json. */
+        void setCalibration(const std::string &path);
+        std::string getCalibration() const
+        {
+            return calibrationPath_;
+        }
+        /** \brief Network calls per query (tiles along the 2D path), >= 1. */
+        void setNetworkCalls(int calls);
+        int getNetworkCalls() const
+        {
+            return networkCalls_;
+        }
+
+        std::size_t getNetworkCallsMade() const
+        {
+            return callsMade_;
+        }
+        double getInferenceTime() const
+        {
+            return inferenceTime_;
+        }
+
+    protected:
+        LatticeOutcome searchLattice(const LatticeQuery &query) override;
+
+        enum class Mode
+        {
+            Focal,
+            Weighted
+        };
+        Mode mode_{Mode::Focal};
+        double bound_{1.05};
+        bool avinGuide_{true};
+        std::string modelPath_;
+        std::string calibrationPath_;
+        int networkCalls_{1};
+        std::string loadedModelPath_, loadedCalibrationPath_;
+        std::shared_ptr<const learning::Model> model_;
+        std::shared_ptr<const learning::ValueCalibration> calibration_;
+        std::unique_ptr<search::FocalSearch<search::SE2LatticeEnvironment>> focal_;
+        std::size_t callsMade_{0};
+        double inferenceTime_{0.0};
+    };
+
+    using AVINGuidedSearchPtr = std::shared_ptr<AVINGuidedSearch>;
+}  // namespace avin::planning

@@ -1,0 +1,244 @@
+// AVINGuidedSearch: the focal bound against LatticeAStar's optimum, completeness, FCL-valid paths,
+// termination, bad setups (no model, missing or foreign calibration) and parameters.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/util/Console.h>
+
+#include "avin/data/dataset.h"
+#include "avin/grid/generators.h"
+#include "avin/grid/random.h"
+#include "avin/learning/model.h"
+#include "avin/learning/value_map.h"
+#include "avin/ompl/avin_guided_search.h"
+#include "avin/ompl/footprint_problem.h"
+#include "avin/ompl/lattice_astar.h"
+
+using avin::planning::AVINGuidedSearch;
+using avin::planning::FootprintProblem;
+using avin::planning::LatticeAStar;
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+namespace learning = avin::learning;
+
+namespace
+{
+    const bool quiet = []
+    {
+        ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+        return true;
+    }();
+
+    /** A tiny untrained AVIN-2D model and its calibration, written once to temporary files. */
+    struct TinyModel
+    {
+        std::string model, calibration, foreignModel;
+        TinyModel()
+        {
+            const auto dir = std::filesystem::temp_directory_path();
+            model = (dir / "avin_guided_test.pt").string();
+            calibration = model + ".calib.json";
+            foreignModel = (dir / "avin_guided_test_other.pt").string();
+            const auto m = learning::Model::create(learning::NetworkConfig::defaults(learning::NetworkConfig::Arch::AVIN2D, 16), 3);
+            m.save(model);
+            learning::Model::create(learning::NetworkConfig::defaults(learning::NetworkConfig::Arch::AVIN2D, 16), 4)
+                .save(foreignModel);
+            avin::data::GenerateOptions g;
+            g.size = 16;
+            g.numEnvironments = 6;
+            g.threads = 1;
+            auto cal = learning::ValueCalibration::fit(m, avin::data::generateDataset(g), 6, 8);
+            cal.setModelDigest(learning::ValueCalibration::fileDigest(model));
+            cal.save(calibration);
+        }
+    };
+    const TinyModel &tiny()
+    {
+        static const TinyModel t;
+        return t;
+    }
+
+    avin::grid::OccupancyGrid randomMap(std::uint64_t seed, int size = 32)
+    {
+        auto g = avin::grid::generateRandomRectangles(size, avin::grid::RandomRectanglesParams::se2World(size), seed);
+        g.setFrame(0.2, 0.0, 0.0);
+        return g;
+    }
+
+    std::shared_ptr<AVINGuidedSearch> guided(const ob::SpaceInformationPtr &si, const std::string &guide, double bound)
+    {
+        auto p = std::make_shared<AVINGuidedSearch>(si);
+        EXPECT_TRUE(p->params().setParam("guide", guide));
+        EXPECT_TRUE(p->params().setParam("bound", std::to_string(bound)));
+        EXPECT_TRUE(p->params().setParam("model", tiny().model));
+        return p;
+    }
+
+    void expectValid(const ob::SpaceInformationPtr &si, const og::PathGeometric &path)
+    {
+        for (std::size_t i = 0; i < path.getStateCount(); ++i)
+            ASSERT_TRUE(si->isValid(path.getState(i)));
+        for (std::size_t i = 1; i < path.getStateCount(); ++i)
+            ASSERT_TRUE(si->checkMotion(path.getState(i - 1), path.getState(i))) << "segment " << i;
+    }
+}  // namespace
+
+TEST(OmplAVINGuided, FocalBoundCompletenessAndValidPaths)
+{
+    avin::grid::Rng rng(77);
+    int solved = 0;
+    for (std::uint64_t seed = 1; seed <= 5; ++seed)
+    {
+        FootprintProblem p(randomMap(seed), avin::grid::Footprint::centauro());
+        const auto &env = *p.world()->lattice;
+        for (int q = 0; q < 4; ++q)
+        {
+            avin::planning::LatticePose s{}, t{};
+            auto pick = [&](avin::planning::LatticePose &x) {
+                do
+                    x = {static_cast<int>(rng.uniformInt(0, 32)), static_cast<int>(rng.uniformInt(0, 32)),
+                         static_cast<int>(rng.uniformInt(0, 16))};
+                while (!env.poseValid(x.ix, x.iy, x.heading));
+            };
+            pick(s);
+            pick(t);
+            og::SimpleSetup ref(p.spaceInformation());
+            ref.setStartAndGoalStates(p.latticeState(s.ix, s.iy, s.heading), p.latticeState(t.ix, t.iy, t.heading));
+            auto astar = std::make_shared<LatticeAStar>(ref.getSpaceInformation());
+            ref.setPlanner(astar);
+            const ob::PlannerStatus::StatusType refStatus = ref.solve(10.0);
+            for (const std::string guide : {"avin", "classical"})
+                for (const double w : {1.0, 1.05, 1.5})
+                {
+                    og::SimpleSetup ss(p.spaceInformation());
+                    ss.setStartAndGoalStates(p.latticeState(s.ix, s.iy, s.heading), p.latticeState(t.ix, t.iy, t.heading));
+                    auto planner = guided(ss.getSpaceInformation(), guide, w);
+                    ss.setPlanner(planner);
+                    const ob::PlannerStatus::StatusType status = ss.solve(10.0);
+                    ASSERT_EQ(status, refStatus) << guide << " w " << w << " seed " << seed;
+                    if (status != ob::PlannerStatus::EXACT_SOLUTION)
+                        continue;
+                    EXPECT_LE(planner->getLatticeCost(), w * astar->getLatticeCost() + 1e-9) << guide << " w " << w;
+                    EXPECT_GE(planner->getLatticeCost(), astar->getLatticeCost() - 1e-9);
+                    expectValid(p.spaceInformation(), ss.getSolutionPath());
+                    if (guide == "avin")
+                    {
+                        EXPECT_EQ(planner->getNetworkCallsMade(), 1u);
+                    }
+                    else
+                    {
+                        EXPECT_EQ(planner->getNetworkCallsMade(), 0u);
+                    }
+                }
+            solved += refStatus == ob::PlannerStatus::EXACT_SOLUTION;
+        }
+    }
+    EXPECT_GT(solved, 8);
+}
+
+TEST(OmplAVINGuided, WeightedModeAndUnreachableGoal)
+{
+    avin::grid::OccupancyGrid g(32, 32, 0.2);
+    for (int iy = 0; iy < 32; ++iy)
+        g.set(16, iy, true);
+    FootprintProblem p(g, avin::grid::Footprint::centauro());
+    og::SimpleSetup ss(p.spaceInformation());
+    ss.setStartAndGoalStates(p.latticeState(5, 16, 0), p.latticeState(26, 16, 0));
+    auto planner = guided(ss.getSpaceInformation(), "avin", 2.0);
+    ASSERT_TRUE(planner->params().setParam("mode", "weighted"));
+    ss.setPlanner(planner);
+    EXPECT_EQ(ss.solve(10.0), ob::PlannerStatus::APPROXIMATE_SOLUTION);
+    expectValid(p.spaceInformation(), ss.getSolutionPath());
+    // reachable: an exact, valid path
+    FootprintProblem q(randomMap(3), avin::grid::Footprint::centauro());
+    og::SimpleSetup reach(q.spaceInformation());
+    const auto &env = *q.world()->lattice;
+    int sx = 16, sy = 16;
+    while (!env.poseValid(sx, sy, 0))
+        ++sx;
+    int gx = 4, gy = 4;
+    while (!env.poseValid(gx, gy, 4))
+        ++gy;
+    reach.setStartAndGoalStates(q.latticeState(sx, sy, 0), q.latticeState(gx, gy, 4));
+    auto w = guided(reach.getSpaceInformation(), "avin", 2.0);
+    ASSERT_TRUE(w->params().setParam("mode", "weighted"));
+    reach.setPlanner(w);
+    og::SimpleSetup ref(q.spaceInformation());
+    ref.setStartAndGoalStates(q.latticeState(sx, sy, 0), q.latticeState(gx, gy, 4));
+    ref.setPlanner(std::make_shared<LatticeAStar>(ref.getSpaceInformation()));
+    const ob::PlannerStatus::StatusType refStatus = ref.solve(10.0);
+    EXPECT_EQ(ob::PlannerStatus::StatusType(reach.solve(10.0)), refStatus);
+    if (refStatus == ob::PlannerStatus::EXACT_SOLUTION)
+        expectValid(q.spaceInformation(), reach.getSolutionPath());
+}
+
+TEST(OmplAVINGuided, TerminationAndClear)
+{
+    FootprintProblem p(avin::grid::OccupancyGrid(48, 48, 0.2), avin::grid::Footprint::centauro());
+    og::SimpleSetup ss(p.spaceInformation());
+    ss.setStartAndGoalStates(p.latticeState(3, 3, 0), p.latticeState(44, 44, 8));
+    auto planner = guided(ss.getSpaceInformation(), "classical", 1.0);
+    ASSERT_TRUE(planner->params().setParam("heuristic", "zero"));  // many expansions
+    ss.setPlanner(planner);
+    ss.setup();
+    int checks = 0;
+    const auto status = ss.solve(ob::PlannerTerminationCondition([&checks] { return ++checks > 4; }));
+    EXPECT_TRUE(status == ob::PlannerStatus::TIMEOUT || status == ob::PlannerStatus::APPROXIMATE_SOLUTION);
+    EXPECT_GE(planner->getExpansions(), 3u * 256u);
+    EXPECT_LE(planner->getExpansions(), 5u * 256u + 1);
+    // clear, then the same query again without a limit: an exact solution, the same each time
+    ASSERT_TRUE(planner->params().setParam("heuristic", "dijkstra2d_turn"));
+    planner->clear();
+    ss.getProblemDefinition()->clearSolutionPaths();
+    ASSERT_EQ(ss.solve(10.0), ob::PlannerStatus::EXACT_SOLUTION);
+    const double first = planner->getLatticeCost();
+    const auto expansions = planner->getExpansions();
+    planner->clear();
+    ss.getProblemDefinition()->clearSolutionPaths();
+    ASSERT_EQ(ss.solve(10.0), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_EQ(planner->getLatticeCost(), first);
+    EXPECT_EQ(planner->getExpansions(), expansions);
+}
+
+TEST(OmplAVINGuided, BadSetupsAndParameters)
+{
+    FootprintProblem p(avin::grid::OccupancyGrid(32, 32, 0.2), avin::grid::Footprint::centauro());
+    auto solveWith = [&](const std::function<void(AVINGuidedSearch &)> &configure) {
+        og::SimpleSetup ss(p.spaceInformation());
+        ss.setStartAndGoalStates(p.latticeState(5, 5, 0), p.latticeState(25, 25, 4));
+        auto planner = std::make_shared<AVINGuidedSearch>(ss.getSpaceInformation());
+        configure(*planner);
+        ss.setPlanner(planner);
+        return ss.solve(5.0);
+    };
+    EXPECT_EQ(solveWith([](AVINGuidedSearch &) {}), ob::PlannerStatus::CRASH);  // guide avin, no model
+    EXPECT_EQ(solveWith([](AVINGuidedSearch &g) { g.setGuide("classical"); }), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_EQ(solveWith([](AVINGuidedSearch &g) { g.setModel(tiny().model); }), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_EQ(solveWith([](AVINGuidedSearch &g) { g.setModel("/nonexistent/model.pt"); }), ob::PlannerStatus::CRASH);
+    EXPECT_EQ(solveWith([](AVINGuidedSearch &g) {
+                  g.setModel(tiny().model);
+                  g.setCalibration("/nonexistent/calib.json");
+              }),
+              ob::PlannerStatus::CRASH);
+    // a calibration fitted for another model file
+    EXPECT_EQ(solveWith([](AVINGuidedSearch &g) {
+                  g.setModel(tiny().foreignModel);
+                  g.setCalibration(tiny().calibration);
+              }),
+              ob::PlannerStatus::CRASH);
+    AVINGuidedSearch planner(p.spaceInformation());
+    EXPECT_FALSE(planner.params().setParam("mode", "greedy"));
+    EXPECT_FALSE(planner.params().setParam("bound", "0.5"));
+    EXPECT_FALSE(planner.params().setParam("guide", "oracle"));
+    EXPECT_FALSE(planner.params().setParam("network_calls", "0"));
+    EXPECT_FALSE(planner.params().hasParam("weight"));
+    EXPECT_TRUE(planner.params().setParam("network_calls", "3"));
+    EXPECT_EQ(planner.getNetworkCalls(), 3);
+    EXPECT_EQ(planner.getName(), "AVINGuidedSearch");
+    const auto &props = planner.getPlannerProgressProperties();
+    EXPECT_TRUE(props.count("network calls INTEGER"));
+    EXPECT_TRUE(props.count("expansions INTEGER"));
+}
