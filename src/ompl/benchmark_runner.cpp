@@ -206,8 +206,14 @@ namespace avin::planning
             }
         };
 
-        /** Re-checks solution paths independently of the planner: SE(2) with the FCL checker and a motion
-         *  validator at half the problem's sweep step; 2D with the exact cell walk. */
+        /** Travel [m] of the farthest wheel-box point between two poses of the FCL re-check. */
+        constexpr double RECHECK_STEP_M = 0.002;
+
+        /** Re-checks solution paths independently of the planner and of the problem's motion validator:
+         *  SE(2) with the FCL checker at every path state and at poses along every segment
+         *  (StateSpace::interpolate) spaced so that no point of a wheel box moves more than
+         *  RECHECK_STEP_M (2 mm, base translation + arc at the footprint's reach) between two checked
+         *  poses; 2D with the exact cell walk. */
         class PathChecker
         {
         public:
@@ -216,9 +222,7 @@ namespace avin::planning
                 if (p.world)
                 {
                     fcl_ = std::dynamic_pointer_cast<FootprintValidityChecker>(si_->getStateValidityChecker());
-                    if (fcl_)
-                        dense_ = std::make_shared<FootprintMotionValidator>(
-                            si_, p.world->frame.resolution(), p.world->wheelRadius(), 0.5 * p.world->sweepStep);
+                    reach_ = p.world->footprint.reach();
                     column_ = "fcl valid BOOLEAN";
                 }
                 else
@@ -238,34 +242,55 @@ namespace avin::planning
             bool check(const og::PathGeometric &path) const
             {
                 const std::size_t n = path.getStateCount();
-                for (std::size_t i = 0; i < n; ++i)
+                ob::State *tmp = fcl_ ? si_->allocState() : nullptr;
+                bool ok = n > 0;
+                for (std::size_t i = 0; i < n && ok; ++i)
                 {
                     const ob::State *s = path.getState(i);
                     if (!(fcl_ ? fcl_->isValid(s) : si_->isValid(s)))
-                        return false;
-                    if (i == 0)
-                        continue;
-                    const ob::State *a = path.getState(i - 1);
-                    if (fcl_)
+                        ok = false;
+                    else if (i > 0 && fcl_)
+                        ok = fclSegmentFree(path.getState(i - 1), s, tmp);
+                    else if (i > 0)
                     {
-                        if (!dense_->checkMotion(a, s))
-                            return false;
-                    }
-                    else
-                    {
-                        const auto *ra = a->as<ob::RealVectorStateSpace::StateType>();
+                        const auto *ra = path.getState(i - 1)->as<ob::RealVectorStateSpace::StateType>();
                         const auto *rb = s->as<ob::RealVectorStateSpace::StateType>();
-                        if (!grid_->segmentFree(ra->values[0], ra->values[1], rb->values[0], rb->values[1]))
-                            return false;
+                        ok = grid_->segmentFree(ra->values[0], ra->values[1], rb->values[0], rb->values[1]);
                     }
                 }
-                return n > 0;
+                if (tmp != nullptr)
+                    si_->freeState(tmp);
+                return ok;
             }
 
         private:
+            /** FCL at the interior poses of a -> b, at most RECHECK_STEP_M of wheel-box travel apart. */
+            bool fclSegmentFree(const ob::State *a, const ob::State *b, ob::State *tmp) const
+            {
+                const auto *sa = a->as<ob::SE2StateSpace::StateType>();
+                const auto *sb = b->as<ob::SE2StateSpace::StateType>();
+                const double dxy = std::hypot(sb->getX() - sa->getX(), sb->getY() - sa->getY());
+                const double dyaw = std::abs(std::remainder(sb->getYaw() - sa->getYaw(), 2.0 * M_PI));
+                const double travel = dxy + reach_ * dyaw;  // bound on any box point's path length
+                if (!std::isfinite(travel))
+                    return false;
+                const double steps = std::ceil(travel / RECHECK_STEP_M);
+                if (steps > 1e8)
+                    return false;  // a 200 km segment: not a solution of these maps
+                const auto count = static_cast<unsigned long>(std::max(1.0, steps));
+                const auto &space = si_->getStateSpace();
+                for (unsigned long k = 1; k < count; ++k)
+                {
+                    space->interpolate(a, b, static_cast<double>(k) / static_cast<double>(count), tmp);
+                    if (!fcl_->isValid(tmp))
+                        return false;
+                }
+                return true;
+            }
+
             ob::SpaceInformationPtr si_;
             std::shared_ptr<FootprintValidityChecker> fcl_;
-            std::shared_ptr<FootprintMotionValidator> dense_;
+            double reach_{0.0};
             std::shared_ptr<GridMotionValidator> grid_;
             std::string column_;
         };

@@ -42,7 +42,7 @@ namespace avin::planning
         si_ = std::make_shared<ompl::base::SpaceInformation>(space_);
         checker_ = std::make_shared<FootprintValidityChecker>(si_, world_);
         si_->setStateValidityChecker(checker_);
-        validator_ = std::make_shared<FootprintMotionValidator>(si_, f.resolution(), r, world_->sweepStep);
+        validator_ = std::make_shared<FootprintMotionValidator>(si_, world_);
         si_->setMotionValidator(validator_);
 
         // CompoundStateSpace::validSegmentCount is the max over the components, each with its longest
