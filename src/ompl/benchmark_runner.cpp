@@ -674,6 +674,12 @@ namespace avin::planning
             for (const auto &plc : cfg.planners)
             {
                 e.planners.push_back(configurePlanner(registry, plc, si, source));
+                // The problem's model (cfg key `model`) goes to planners that take one and were not
+                // given their own.
+                const bool ownModel = std::any_of(plc.params.begin(), plc.params.end(),
+                                                  [](const auto &kv) { return kv.first == "model"; });
+                if (!ownModel && !e.problem.config->model.empty() && e.planners.back()->params().hasParam("model"))
+                    setPlannerParameter(*e.planners.back(), "model", e.problem.config->model, source, plc.line);
                 e.plannerConfigs.push_back(&plc);
                 for (const auto &kv : plc.context)
                     e.params->set(kv.first, kv.second.value, source, kv.second.line);
@@ -892,7 +898,7 @@ namespace avin::planning
               << std::setw(10) << cell(s.medianLength, 3) << "  " << std::setw(10) << cell(s.medianExpansions, 0)
               << "  " << std::setw(7) << cell(s.validPercent, 1, "%") << "\n";
         o << "(medians; time over all runs, length over exact solutions; valid = exact solutions passing the "
-             "independent re-check: FCL at half the sweep step for se2, the exact cell walk for 2D)\n";
+             "independent re-check: FCL at <= 2 mm of wheel travel for se2, the exact cell walk for 2D)\n";
         return o.str();
     }
 }  // namespace avin::planning

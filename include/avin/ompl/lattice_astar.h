@@ -22,7 +22,7 @@ namespace avin::planning
        numHeadings headings (16), motions = 8 translations keeping the heading + turns in place by one
        heading. Optimal on the lattice for the admissible heuristics (weight 1); weighted A* with
        weight > 1 (cost <= weight * optimal). Motions are checked with the search layer's rasterised
-       footprint (the same poses FootprintMotionValidator checks with FCL).
+       footprint (FootprintMotionValidator checks the same motions' swept area with the exact hull test).
 
        The start state is snapped to the nearest valid lattice pose that a valid motion reaches (the
        cells around it, headings +-1), and that motion is prepended; likewise the goal: the lattice
