@@ -96,4 +96,8 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/avin_omplConfig.cmake
 if(TARGET avin_ompl)
   add_executable(plan_lattice demos/plan_lattice.cpp)
   target_link_libraries(plan_lattice PRIVATE avin_ompl)
+  if(TARGET avin_learning)
+    add_executable(bitstar_value_map demos/bitstar_value_map.cpp)
+    target_link_libraries(bitstar_value_map PRIVATE avin_ompl)
+  endif()
 endif()

@@ -9,6 +9,7 @@
 
 #include "avin/learning/model.h"
 #include "avin/learning/value_map.h"
+#include "avin/ompl/value_map_objective.h"
 #include "planner_common.h"
 
 namespace avin::planning
@@ -153,7 +154,7 @@ namespace avin::planning
         const search::SE2Heuristic h(env, q.goal.ix, q.goal.iy, q.goal.heading, heuristic_);
         // The guide: the AVIN value map over the any-heading-free cells, plus the turn cost to the
         // goal heading (octile_turn - octile, both closed-form).
-        std::unique_ptr<learning::ValueMap> valueMap;
+        std::shared_ptr<const learning::ValueMap> valueMap;
         const search::SE2Heuristic octileTurn(env, q.goal.ix, q.goal.iy, q.goal.heading,
                                               search::SE2Heuristic::Kind::OctileTurn);
         const search::SE2Heuristic octile(env, q.goal.ix, q.goal.iy, q.goal.heading, search::SE2Heuristic::Kind::Octile);
@@ -161,20 +162,8 @@ namespace avin::planning
         inferenceTime_ = 0.0;
         if (avinGuide_)
         {
-            grid::OccupancyGrid relaxed(env.width(), env.height());
-            for (int y = 0; y < env.height(); ++y)
-                for (int x = 0; x < env.width(); ++x)
-                {
-                    bool any = false;
-                    for (int k = 0; k < env.numHeadings() && !any; ++k)
-                        any = env.poseValid(x, y, k);
-                    relaxed.set(x, y, !any);
-                }
-            const int sx = env.cellX(q.startId), sy = env.cellY(q.startId);
-            learning::ValueMap::Options vo;
-            vo.maxNetworkCalls = networkCalls_;
-            valueMap = std::make_unique<learning::ValueMap>(*model_, *calibration_, relaxed, data::Pose{sx, sy, 0},
-                                                            data::Pose{q.goal.ix, q.goal.iy, 0}, vo);
+            const LatticePose start{env.cellX(q.startId), env.cellY(q.startId), env.heading(q.startId)};
+            valueMap = latticeValueMap(*model_, *calibration_, *world_, start, q.goal, networkCalls_);
             callsMade_ = static_cast<std::size_t>(valueMap->networkCalls());
             inferenceTime_ = valueMap->inferenceSeconds();
         }

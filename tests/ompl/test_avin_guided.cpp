@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
 
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/util/Console.h>
@@ -16,6 +15,7 @@
 #include "avin/ompl/avin_guided_search.h"
 #include "avin/ompl/footprint_problem.h"
 #include "avin/ompl/lattice_astar.h"
+#include "tiny_model.h"
 
 using avin::planning::AVINGuidedSearch;
 using avin::planning::FootprintProblem;
@@ -32,33 +32,9 @@ namespace
         return true;
     }();
 
-    /** A tiny untrained AVIN-2D model and its calibration, written once to temporary files. */
-    struct TinyModel
+    const avin_test::TinyModel &tiny()
     {
-        std::string model, calibration, foreignModel;
-        TinyModel()
-        {
-            const auto dir = std::filesystem::temp_directory_path();
-            model = (dir / "avin_guided_test.pt").string();
-            calibration = model + ".calib.json";
-            foreignModel = (dir / "avin_guided_test_other.pt").string();
-            const auto m = learning::Model::create(learning::NetworkConfig::defaults(learning::NetworkConfig::Arch::AVIN2D, 16), 3);
-            m.save(model);
-            learning::Model::create(learning::NetworkConfig::defaults(learning::NetworkConfig::Arch::AVIN2D, 16), 4)
-                .save(foreignModel);
-            avin::data::GenerateOptions g;
-            g.size = 16;
-            g.numEnvironments = 6;
-            g.threads = 1;
-            auto cal = learning::ValueCalibration::fit(m, avin::data::generateDataset(g), 6, 8);
-            cal.setModelDigest(learning::ValueCalibration::fileDigest(model));
-            cal.save(calibration);
-        }
-    };
-    const TinyModel &tiny()
-    {
-        static const TinyModel t;
-        return t;
+        return avin_test::tinyModel();
     }
 
     avin::grid::OccupancyGrid randomMap(std::uint64_t seed, int size = 32)
