@@ -1,0 +1,195 @@
+#include "avin/ompl/avin_rollout.h"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include <ompl/util/Console.h>
+#include <ompl/util/String.h>
+
+#include "avin/learning/model.h"
+#include "planner_common.h"
+#include "rollout_core.h"
+
+namespace avin::planning
+{
+    namespace ob = ompl::base;
+
+    AVINRollout::AVINRollout(const ob::SpaceInformationPtr &si, FootprintWorldPtr world)
+      : LatticeAStar(si, std::move(world))
+    {
+        setName("AVINRollout");
+        specs_.optimizingPaths = false;  // a reactive policy: no cost guarantee
+        // The lattice search's parameters do not apply to a rollout.
+        params().remove("heuristic");
+        params().remove("weight");
+        declareParam<std::string>("model", this, &AVINRollout::setModel, &AVINRollout::getModel);
+        declareParam<int>("max_steps", this, &AVINRollout::setMaxSteps, &AVINRollout::getMaxSteps, "0:1:100000");
+        declareParam<bool>("subgoals", this, &AVINRollout::setSubgoals, &AVINRollout::getSubgoals, "0,1");
+        declareParam<int>("inference_threads", this, &AVINRollout::setInferenceThreads,
+                          &AVINRollout::getInferenceThreads, "1:1:64");
+        addPlannerProgressProperty("steps INTEGER", [this] { return std::to_string(getSteps()); });
+        addPlannerProgressProperty("network calls INTEGER", [this] { return std::to_string(getNetworkCallsMade()); });
+        addPlannerProgressProperty("inference time REAL", [this] { return ompl::toString(getInferenceTime()); });
+    }
+
+    AVINRollout::~AVINRollout() = default;
+
+    void AVINRollout::setModel(const std::string &path)
+    {
+        modelPath_ = path;
+        setup_ = false;
+    }
+
+    void AVINRollout::setMaxSteps(int steps)
+    {
+        detail::checkMaxSteps(getName(), steps);
+        maxSteps_ = steps;
+    }
+
+    void AVINRollout::setInferenceThreads(int threads)
+    {
+        detail::checkInferenceThreads(getName(), threads);
+        inferenceThreads_ = threads;
+    }
+
+    void AVINRollout::setup()
+    {
+        LatticeAStar::setup();
+        if (!astar_)
+            return;  // LatticeAStar reported the problem
+        // Not thrown from here (Benchmark calls setup() outside its try block): solve() reports CRASH.
+        try
+        {
+            if (!model_ || loadedModelPath_ != modelPath_)
+            {
+                model_.reset();
+                model_ = detail::loadRolloutModel(getName(), modelPath_, true);
+                loadedModelPath_ = modelPath_;
+            }
+            const learning::NetworkConfig &c = model_->config();
+            const int nh = world_->lattice->numHeadings();
+            if (c.numOrientations != nh)
+                throw std::runtime_error("model " + modelPath_ + " has " + std::to_string(c.numOrientations) +
+                                         " orientations, the lattice " + std::to_string(nh) + " headings");
+            if (std::abs(c.resolution - world_->frame.resolution()) > 1e-9 * c.resolution)
+                OMPL_WARN("%s: the model was built for %g m cells, the lattice has %g m cells: its footprint "
+                          "transform does not match the robot",
+                          getName().c_str(), c.resolution, world_->frame.resolution());
+        }
+        catch (const std::exception &e)
+        {
+            setupError_ = e.what();
+            OMPL_ERROR("%s: %s", getName().c_str(), setupError_.c_str());
+            model_.reset();
+            loadedModelPath_.clear();
+            astar_.reset();
+        }
+    }
+
+    void AVINRollout::clear()
+    {
+        LatticeAStar::clear();
+        steps_ = 0;
+        networkCalls_ = 0;
+        subgoalSteps_ = 0;
+        inferenceTime_ = 0.0;
+        rollout_.clear();
+        outcome_ = detail::rolloutStopName(detail::RolloutStop::None);
+    }
+
+    void AVINRollout::getPlannerData(ob::PlannerData &data) const
+    {
+        LatticeAStar::getPlannerData(data);
+        data.properties["steps INTEGER"] = std::to_string(getSteps());
+        data.properties["network calls INTEGER"] = std::to_string(getNetworkCallsMade());
+        data.properties["subgoal steps INTEGER"] = std::to_string(getSubgoalSteps());
+        data.properties["inference time REAL"] = ompl::toString(getInferenceTime());
+        data.properties["oscillation BOOLEAN"] =
+            outcome_ == detail::rolloutStopName(detail::RolloutStop::Oscillation) ? "1" : "0";
+        data.properties["collision BOOLEAN"] =
+            outcome_ == detail::rolloutStopName(detail::RolloutStop::Collision) ? "1" : "0";
+    }
+
+    LatticeAStar::LatticeOutcome AVINRollout::searchLattice(const LatticeQuery &q)
+    {
+        const auto &env = *world_->lattice;
+        steps_ = 0;
+        networkCalls_ = 0;
+        subgoalSteps_ = 0;
+        inferenceTime_ = 0.0;
+        rollout_.clear();
+        outcome_ = detail::rolloutStopName(detail::RolloutStop::None);
+        learning::Model::setThreads(inferenceThreads_);
+
+        // One 2D cost-to-go field per query (the subgoals'), over the any-heading-free cells.
+        const auto t0 = std::chrono::steady_clock::now();
+        std::unique_ptr<search::SE2Heuristic> field;
+        if (subgoals_)
+            field = std::make_unique<search::SE2Heuristic>(env, q.goal.ix, q.goal.iy, q.goal.heading,
+                                                           search::SE2Heuristic::Kind::Dijkstra2D);
+        heuristicTime_ = detail::secondsSince(t0);
+
+        detail::RolloutQuery rq;
+        rq.map = &world_->grid;
+        rq.start = {env.cellX(q.startId), env.cellY(q.startId), env.heading(q.startId)};
+        rq.goal = {q.goal.ix, q.goal.iy, q.goal.heading};
+        rq.se2 = true;
+        rq.numHeadings = env.numHeadings();
+        rq.maxSteps = maxSteps_ > 0 ? maxSteps_ : detail::defaultMaxSteps(env.width(), env.height());
+        rq.costToGo = field ? &field->field() : nullptr;
+        const int nh = env.numHeadings(), goalHeading = q.goal.heading;
+        rq.subgoalHeading = [&env, nh, goalHeading](int x, int y) {
+            // The valid heading nearest to the goal heading (the counter-clockwise one on a tie).
+            for (int d = 0; d <= nh / 2; ++d)
+                for (const int h : {goalHeading + d, goalHeading - d})
+                {
+                    const int k = ((h % nh) + nh) % nh;
+                    if (env.poseValid(x, y, k))
+                        return k;
+                }
+            return goalHeading;
+        };
+        rq.motionValid = [&env](const data::Pose &p, int a) { return env.motionValid(p.x, p.y, p.h, a); };
+        rq.stop = q.options.stop;
+        detail::RolloutCounters counters{&steps_, &networkCalls_, &subgoalSteps_, &inferenceTime_};
+
+        const auto t1 = std::chrono::steady_clock::now();
+        const detail::RolloutTrace trace = detail::runRollout(*model_, rq, counters);
+        searchTime_ = detail::secondsSince(t1);
+        rollout_ = trace.poses;
+        outcome_ = detail::rolloutStopName(trace.stop);
+
+        LatticeOutcome out;
+        out.result.found = trace.stop == detail::RolloutStop::Goal;
+        out.result.stopped = trace.stop == detail::RolloutStop::Terminated;
+        out.result.stats.expansions = getNetworkCallsMade();
+        std::vector<int> ids;
+        ids.reserve(trace.poses.size());
+        for (const auto &p : trace.poses)
+            ids.push_back(env.stateId(p.x, p.y, p.h));
+        std::size_t n = ids.size();
+        if (!out.result.found)
+        {
+            // The approximate solution ends at the first visit of the pose nearest to the goal
+            // (LatticeAStar's isGoal tracks it in *q.nearest); it never contains a cycle.
+            for (const int s : ids)
+                q.isGoal(s);
+            n = 1;
+            for (std::size_t i = 0; i < ids.size(); ++i)
+                if (ids[i] == *q.nearest)
+                {
+                    n = i + 1;
+                    break;
+                }
+        }
+        out.ids.assign(ids.begin(), ids.begin() + static_cast<std::ptrdiff_t>(n));
+        out.cost = 0.0;
+        for (std::size_t i = 0; i + 1 < n; ++i)
+            out.cost += env.geometry().motions()[static_cast<std::size_t>(trace.actions[i])].cost;
+        OMPL_DEBUG("%s: rollout %s after %zu steps (%zu network calls, %zu with a subgoal, %.3f ms inference)",
+                   getName().c_str(), outcome_.c_str(), getSteps(), getNetworkCallsMade(), getSubgoalSteps(),
+                   1e3 * getInferenceTime());
+        return out;
+    }
+}  // namespace avin::planning
