@@ -488,6 +488,8 @@ TEST(OmplAVINRollout, ContractValidPathsAndApproximateSolutions)
 {
     avin::grid::Rng rng(11);
     int runs = 0, approximate = 0;
+    std::size_t subgoalSteps = 0;
+    std::map<std::string, int> outcomes;
     for (std::uint64_t seed = 1; seed <= 3; ++seed)
     {
         FootprintProblem p(se2Map(seed), avin::grid::Footprint::centauro());
@@ -538,9 +540,21 @@ TEST(OmplAVINRollout, ContractValidPathsAndApproximateSolutions)
             }
             EXPECT_GE(planner->getNetworkCallsMade(), 1u);
             EXPECT_GT(planner->getInferenceTime(), 0.0);
+            ++outcomes[outcome];
+            subgoalSteps += planner->getSubgoalSteps();
+            // no subgoals while the goal is in the 16-cell window, one per call while it is outside
+            std::size_t outside = 0;
+            for (std::size_t i = 0; i < planner->getNetworkCallsMade() && i < r.size(); ++i)
+                outside += !avin::planning::detail::goalInWindow(r[i], {t.ix, t.iy, t.heading}, 16);
+            EXPECT_EQ(planner->getSubgoalSteps(), outside);
         }
     }
+    std::cout << "[ rolloutSE2 ] subgoal steps " << subgoalSteps << "; outcomes:";
+    for (const auto &[k, v] : outcomes)
+        std::cout << " " << k << "=" << v;
+    std::cout << std::endl;
     EXPECT_EQ(runs, 9);
+    EXPECT_GT(subgoalSteps, 0u);  // goals outside the 16-cell window of the tiny model
     EXPECT_GE(approximate, 1);  // an untrained policy fails somewhere
 }
 
