@@ -30,6 +30,16 @@ namespace avin::learning
         {
             return torch::tensor(index, torch::kLong);
         }
+
+        /// The Bellman convolution of rolled maps [images, 3 C, s+2, s+2] (pad 0). Unlike the 2D
+        /// networks' 1-channel value maps (detail::valueConv), these have 3+ channels and
+        /// thousands of images per batch: oneDNN is ~2x faster than the native im2col path here
+        /// (measured at batch 128, S = 32, 1 thread: 15 vs 33 ms forward + backward per update; at
+        /// batch 1 it is no slower either).
+        torch::Tensor rolledConv(const torch::Tensor &rolled, const torch::Tensor &weight)
+        {
+            return torch::conv2d(rolled, weight);
+        }
     }  // namespace
 
     grid::Footprint networkFootprint(const NetworkConfig &config)
@@ -420,7 +430,7 @@ namespace avin::learning
             const std::int64_t F = config_.levelFeatures[i], O = config_.levelOrientations(l + 1);
             // [A, F, d, 3, 3] -> [A, d F, 3, 3]: the rolled channel order d * F + f.
             auto kernel = qReward_[i].permute({0, 2, 1, 3, 4}).reshape({A, 3 * F, 3, 3});
-            qrLevels.push_back(detail::valueConv(rolledRewards[i], kernel, 0).view({B, O, A, s, s}));
+            qrLevels.push_back(rolledConv(rolledRewards[i], kernel).view({B, O, A, s, s}));
             record("reward.rolled" + std::to_string(l + 1), rolledRewards[i]);
         }
         const std::int64_t images = padding_.totalOrientations();
@@ -439,7 +449,7 @@ namespace avin::learning
             auto rolled = padding_.exchangeAndRoll(value);  // [B images, 3, P, P]
             torch::Tensor q;
             if (shared)
-                q = qr + detail::valueConv(rolled, transitions[0], 0);
+                q = qr + rolledConv(rolled, transitions[0]);
             else
             {
                 auto perImage = rolled.view({B, images, 3, P, P});
@@ -449,7 +459,7 @@ namespace avin::learning
                 {
                     const std::int64_t O = config_.levelOrientations(l + 1);
                     auto levelRolled = perImage.narrow(1, first, O).reshape({B * O, 3, P, P});
-                    parts.push_back(detail::valueConv(levelRolled, transitions[static_cast<std::size_t>(l)], 0).view({B, O, A, s, s}));
+                    parts.push_back(rolledConv(levelRolled, transitions[static_cast<std::size_t>(l)]).view({B, O, A, s, s}));
                     first += O;
                 }
                 q = qr + torch::cat(parts, 1).view({B * images, A, s, s});

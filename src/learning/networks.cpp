@@ -50,28 +50,28 @@ namespace avin::learning
     {
         namespace
         {
-        /// max over one dimension with amax's gradient (split evenly between tied maxima), but a
-        /// float-only backward: ATen's amax backward converts its mask to int64 and back, which
-        /// made it half of VIN's iteration time; this is 20-25 % faster (measured, same grads).
-        struct MaxOverDim : public torch::autograd::Function<MaxOverDim>
-        {
-            static torch::Tensor forward(torch::autograd::AutogradContext *ctx, const torch::Tensor &q, std::int64_t dim)
+            /// max over one dimension with amax's gradient (split evenly between tied maxima), but a
+            /// float-only backward: ATen's amax backward converts its mask to int64 and back, which
+            /// made it half of VIN's iteration time; this is 20-25 % faster (measured, same grads).
+            struct MaxOverDim : public torch::autograd::Function<MaxOverDim>
             {
-                auto max = q.amax(dim, true);
-                ctx->save_for_backward({q, max});
-                ctx->saved_data["dim"] = dim;
-                return max.squeeze(dim);
-            }
-            static torch::autograd::variable_list backward(torch::autograd::AutogradContext *ctx,
-                                                           torch::autograd::variable_list grads)
-            {
-                const auto saved = ctx->get_saved_variables();
-                const std::int64_t dim = ctx->saved_data["dim"].toInt();
-                auto mask = saved[0].eq(saved[1]).to(saved[0].scalar_type());
-                auto count = mask.sum(dim, true);
-                return {mask * (grads[0].unsqueeze(dim) / count), torch::Tensor()};
-            }
-        };
+                static torch::Tensor forward(torch::autograd::AutogradContext *ctx, const torch::Tensor &q, std::int64_t dim)
+                {
+                    auto max = q.amax(dim, true);
+                    ctx->save_for_backward({q, max});
+                    ctx->saved_data["dim"] = dim;
+                    return max.squeeze(dim);
+                }
+                static torch::autograd::variable_list backward(torch::autograd::AutogradContext *ctx,
+                                                               torch::autograd::variable_list grads)
+                {
+                    const auto saved = ctx->get_saved_variables();
+                    const std::int64_t dim = ctx->saved_data["dim"].toInt();
+                    auto mask = saved[0].eq(saved[1]).to(saved[0].scalar_type());
+                    auto count = mask.sum(dim, true);
+                    return {mask * (grads[0].unsqueeze(dim) / count), torch::Tensor()};
+                }
+            };
 
         }  // namespace
 

@@ -38,6 +38,12 @@ namespace avin::learning
 
     struct NetworkOutput
     {
+        NetworkOutput() = default;
+        NetworkOutput(torch::Tensor logitsIn, torch::Tensor valuesIn, std::vector<torch::Tensor> orientedValuesIn = {})
+          : logits(std::move(logitsIn)), values(std::move(valuesIn)), orientedValues(std::move(orientedValuesIn))
+        {
+        }
+
         torch::Tensor logits;  ///< [B, 8] (AVIN-SE2: [B, 10])
         /// Final state values: VIN and HVIN [B, 1, S, S] (the finest level), AVIN [B, L, s, s]
         /// (channel l-1 = Level-l, each in its own frame); AVIN-SE2: the same [B, L, s, s], each

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <malloc.h>
 #include <unistd.h>
 
 #include "avin/data/rollout.h"
@@ -657,6 +658,9 @@ TEST(AvinSe2Model, CreateSaveLoadAndWindows)
 //   avin_learning_tests --gtest_also_run_disabled_tests --gtest_filter='*AvinSe2Speed*'
 TEST(AvinSe2Speed, DISABLED_TrainStepAndLatency)
 {
+    // As the tools do at start-up (DESIGN.md, platform facts): no mmap/trim for large tensors.
+    mallopt(M_MMAP_MAX, 0);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
     using Clock = std::chrono::steady_clock;
     auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
     for (std::int64_t S : {32, 64})
@@ -669,7 +673,7 @@ TEST(AvinSe2Speed, DISABLED_TrainStepAndLatency)
             torch::set_num_threads(2);
             const std::int64_t B = 128;
             auto b = randomSe2Batch(B, S, 3);
-            const int reps = S == 32 ? 8 : 3;
+            const int reps = S == 32 ? 6 : 2;
             double best = 1e9, total = 0.0;
             for (int r = 0; r < reps + 1; ++r)
             {
