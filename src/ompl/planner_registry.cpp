@@ -63,6 +63,8 @@
 #include "avin/ompl/benchmark_config.h"
 #include "avin/ompl/grid2d_astar.h"
 #include "avin/ompl/avin_guided_search.h"
+#include "avin/ompl/avin_rollout.h"
+#include "avin/ompl/grid2d_avin_rollout.h"
 #include "avin/ompl/lattice_astar.h"
 #include "avin/ompl/plugin.h"
 
@@ -377,7 +379,12 @@ namespace avin::planning
         r.add<AVINGuidedSearch>("avinguided",
                                 "AVIN-OMPL AVINGuidedSearch: focal / weighted search on the SE(2) lattice guided by an AVIN "
                                 "value map (complete; focal: cost <= bound x optimal)");
-        // r.add<AVINRollout>("avinrollout", "...");  (needs the AVIN-SE2 model)
+        r.add<AVINRollout>("avinrollout",
+                           "AVIN-OMPL AVINRollout: the pure AVIN-SE2 policy on the SE(2) lattice (re-inference per step, "
+                           "subgoals beyond the window; needs parameter model)");
+        r.add<Grid2DAVINRollout>("grid2davinrollout",
+                                 "AVIN-OMPL Grid2DAVINRollout: AVIN-2D/VIN/HVIN policy rollout on the 2D grid (realvector2 "
+                                 "problems; subgoals beyond the window; needs parameter model)");
     }
 
     // ---------------------------------------------------------------------------------------------

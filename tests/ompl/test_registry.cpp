@@ -53,6 +53,9 @@
 #include "avin/ompl/benchmark_runner.h"
 #include "avin/ompl/footprint_problem.h"
 #include "avin/ompl/grid2d_astar.h"
+#include "avin/ompl/avin_guided_search.h"
+#include "avin/ompl/avin_rollout.h"
+#include "avin/ompl/grid2d_avin_rollout.h"
 #include "avin/ompl/lattice_astar.h"
 #include "avin/ompl/planner_registry.h"
 
@@ -153,9 +156,12 @@ TEST(RegistryTest, KnownKeysAllocatePlannersOfTheRightType)
         {"cforest", isA<og::CForest>},
         {"latticeastar", isA<LatticeAStar>},
         {"grid2dastar", isA<Grid2DAStar>},
+        {"avinguided", isA<avin::planning::AVINGuidedSearch>},
+        {"avinrollout", isA<avin::planning::AVINRollout>},
+        {"grid2davinrollout", isA<avin::planning::Grid2DAVINRollout>},
     };
-    // Every stock OMPL key has a type check here (this library's list may grow: avinrollout, ...).
-    EXPECT_EQ(PlannerRegistry::withOmplPlanners().keys().size(), expected.size() - 2);
+    // Every stock OMPL key has a type check here, and this library's five planners.
+    EXPECT_EQ(PlannerRegistry::withOmplPlanners().keys().size(), expected.size() - 5);
     for (const auto &[key, check] : expected)
     {
         ASSERT_TRUE(r.contains(key)) << key;
@@ -181,7 +187,7 @@ TEST(RegistryTest, UnknownKeyListsTheKnownOnes)
     const PlannerRegistry r = PlannerRegistry::withDefaults();
     const std::string msg = inputError([&] { r.allocate("rrtconect", problem.spaceInformation()); });
     EXPECT_NE(msg.find("unknown planner 'rrtconect'"), std::string::npos) << msg;
-    for (const char *k : {"rrtconnect", "bitstar", "latticeastar", "grid2dastar"})
+    for (const char *k : {"rrtconnect", "bitstar", "latticeastar", "grid2dastar", "avinguided", "avinrollout", "grid2davinrollout"})
         EXPECT_NE(msg.find(k), std::string::npos) << k << " not listed: " << msg;
     // Exact keys: no OMPL.app-style prefix matching.
     EXPECT_FALSE(r.contains("rrtc"));
