@@ -12,3 +12,15 @@ target_compile_options(bench_search PRIVATE ${AVIN_WARNINGS})
 add_executable(bench_datasets bench_datasets.cpp)
 target_link_libraries(bench_datasets PRIVATE avin_data benchmark::benchmark)
 target_compile_options(bench_datasets PRIVATE ${AVIN_WARNINGS})
+
+# Learning layer: VIN / HVIN / AVIN-2D training throughput, batch-1 latency, full-path rollouts and
+# inference peak RSS (see docs/PERFORMANCE_learning.md; benchmarks/pytorch_reference.py is the
+# PyTorch side of the comparison). Only with LibTorch: it drives the modules directly, so it sees the
+# internal headers of src/learning (for this target only) and links Torch itself.
+if(TARGET avin_learning)
+  add_executable(bench_learning bench_learning.cpp)
+  target_link_libraries(bench_learning PRIVATE avin_learning avin_data benchmark::benchmark ${TORCH_LIBRARIES})
+  target_include_directories(bench_learning PRIVATE ${PROJECT_SOURCE_DIR}/src/learning)
+  target_compile_options(bench_learning PRIVATE ${AVIN_WARNINGS})
+  target_compile_definitions(bench_learning PRIVATE AVIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
