@@ -3,15 +3,39 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
+#include <memory>
 
 #include "avin/grid/error.h"
 #include "avin/grid/map_io.h"
 #include "avin/learning/model.h"
 #include "avin/search/astar.h"
 #include "avin/search/grid2d.h"
+#include "avin/search/se2_lattice.h"
 
 namespace avin::learning
 {
+    void checkDatasetFitsNetwork(const data::Dataset &ds, const NetworkConfig &net, const std::string &source)
+    {
+        const bool se2 = ds.kind == data::DatasetKind::SE2;
+        if (se2 != net.isSE2())
+            throw InputError(source, "kind",
+                             std::string("a ") + data::kindName(ds.kind) + " dataset does not fit the " + archName(net.arch) +
+                                 " network (" + (se2 ? "SE(2) datasets need --arch AVINSE2" : "AVINSE2 needs an SE(2) dataset") + ")");
+        if (!se2)
+            return;
+        if (ds.numHeadings != net.numOrientations)
+            throw InputError(source, "headings", "the dataset has " + std::to_string(ds.numHeadings) +
+                                                     " headings, the network " + std::to_string(net.numOrientations) +
+                                                     " orientations");
+        if (ds.footprint != net.footprint)
+            throw InputError(source, "footprint", "the dataset's footprint is '" + ds.footprint + "', the network's '" +
+                                                      net.footprint + "'");
+        if (std::abs(ds.resolution - net.resolution) > 1e-9)
+            throw InputError(source, "resolution", "the dataset's cells are " + std::to_string(ds.resolution) +
+                                                       " m, the network's " + std::to_string(net.resolution) + " m");
+    }
+
     std::vector<data::RolloutTask> rolloutTasks(const data::Dataset &ds, int maxEnvironments)
     {
         std::vector<data::RolloutTask> tasks;
@@ -22,7 +46,7 @@ namespace avin::learning
             {
                 data::RolloutTask r;
                 r.map = &ds.environments[e].map;
-                r.start = ds.environments[e].start;
+                r.start = t.path.empty() ? ds.environments[e].start : t.path.front();
                 r.goal = t.goal;
                 r.maxSteps = 2 * static_cast<int>(t.path.size() - 1);
                 r.optimalCost = t.cost;
@@ -33,8 +57,8 @@ namespace avin::learning
 
     EvalMetrics evaluate(const Model &model, const data::Dataset &ds, const EvalOptions &opt)
     {
-        if (ds.kind == data::DatasetKind::SE2)
-            throw InputError("evaluate", "", "an SE(2) dataset needs an SE(2) network");
+        checkDatasetFitsNetwork(ds, model.config(), "evaluate: dataset");
+        const bool se2 = ds.kind == data::DatasetKind::SE2;
         Model::setThreads(opt.threads);
         EvalMetrics m;
         const auto tasks = rolloutTasks(ds, opt.maxEnvironments);
@@ -44,6 +68,24 @@ namespace avin::learning
         data::RolloutOptions ro;
         ro.windowSize = model.config().mapSize;
         ro.maxBatch = opt.maxBatch;
+        // SE(2): the lattice of each environment's map (the same motion checks as the expert's).
+        std::map<const grid::OccupancyGrid *, std::unique_ptr<search::SE2LatticeEnvironment>> lattices;
+        if (se2)
+        {
+            if (ds.footprint != "centauro")
+                throw InputError("evaluate: dataset", "footprint", "unknown footprint '" + ds.footprint + "'");
+            const auto geometry = std::make_shared<const search::SE2LatticeGeometry>(grid::Footprint::centauro(),
+                                                                                     ds.resolution, ds.numHeadings);
+            for (const auto &t : tasks)
+                if (!lattices.count(t.map))
+                    lattices[t.map] = std::make_unique<search::SE2LatticeEnvironment>(*t.map, geometry);
+            ro.se2 = true;
+            ro.numHeadings = ds.numHeadings;
+            ro.turnCost = geometry->turnCost();
+            ro.motionValid = [&lattices](const grid::OccupancyGrid &map, const data::Pose &p, int action) {
+                return lattices.at(&map)->motionValid(p.x, p.y, p.h, action);
+            };
+        }
 
         // Accuracy: the network's first action from the start against the expert's, full paths.
         std::size_t correct = 0;
@@ -53,7 +95,7 @@ namespace avin::learning
                                                              : ds.environments.size();
             for (std::size_t e = 0; e < nEnv; ++e)
                 for (const auto &t : ds.environments[e].tasks)
-                    expert.push_back(data::pathActions({t.path[0], t.path[1]}, ds.kind, 1)[0]);
+                    expert.push_back(data::pathActions({t.path[0], t.path[1]}, ds.kind, ds.numHeadings)[0]);
             data::WindowBatch w;
             std::vector<int> actions;
             for (std::size_t begin = 0; begin < tasks.size(); begin += static_cast<std::size_t>(opt.maxBatch))
@@ -61,7 +103,7 @@ namespace avin::learning
                 const std::size_t end = std::min(tasks.size(), begin + static_cast<std::size_t>(opt.maxBatch));
                 w.resize(ro.windowSize, static_cast<int>(end - begin));
                 for (std::size_t i = begin; i < end; ++i)
-                    data::fillWindow(*tasks[i].map, tasks[i].start, tasks[i].goal, false, w, static_cast<int>(i - begin));
+                    data::fillWindow(*tasks[i].map, tasks[i].start, tasks[i].goal, se2, w, static_cast<int>(i - begin));
                 model.act(w, actions);
                 for (std::size_t i = begin; i < end; ++i)
                     correct += actions[i - begin] == expert[i];

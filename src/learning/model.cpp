@@ -35,20 +35,21 @@ namespace avin::learning
             return d;
         }
 
-        /** The start heading per window as int64 [B] (SE(2) networks); undefined for the 2D ones,
-         *  which ignore it. */
-        torch::Tensor headingTensor(const NetworkConfig &config, data::WindowBatch &w, const torch::Device &device)
-        {
-            if (!config.isSE2())
-                return {};
-            if (w.heading.size() != static_cast<std::size_t>(w.batch))
-                throw InputError("window batch", "heading",
-                                 "expected one start heading per window (" + std::to_string(w.batch) + "), got " +
-                                     std::to_string(w.heading.size()));
-            static_assert(sizeof(int) == 4, "WindowBatch::heading is read as int32");
-            return torch::from_blob(w.heading.data(), {w.batch}, torch::kInt32).to(device, torch::kLong);
-        }
     }  // namespace
+
+    /** The start heading per window as int64 [B] (SE(2) networks); undefined for the 2D ones,
+     *  which ignore it. */
+    torch::Tensor headingTensor(const NetworkConfig &config, data::WindowBatch &w, const torch::Device &device)
+    {
+        if (!config.isSE2())
+            return {};
+        if (w.heading.size() != static_cast<std::size_t>(w.batch))
+            throw InputError("window batch", "heading",
+                             "expected one start heading per window (" + std::to_string(w.batch) + "), got " +
+                                 std::to_string(w.heading.size()));
+        static_assert(sizeof(int) == 4, "WindowBatch::heading is read as int32");
+        return torch::from_blob(w.heading.data(), {w.batch}, torch::kInt32).to(device, torch::kLong);
+    }
 
     torch::Tensor occupancyTensor(data::WindowBatch &w, const torch::Device &device)
     {

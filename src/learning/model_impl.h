@@ -17,6 +17,8 @@ namespace avin::learning
     /** [B, 1, S, S] float tensors over the batch's buffers (no copy on CPU). */
     torch::Tensor occupancyTensor(data::WindowBatch &w, const torch::Device &device);
     torch::Tensor goalTensor(data::WindowBatch &w, const torch::Device &device);
+    /** The start heading per window as int64 [B] for SE(2) networks; undefined for the 2D ones. */
+    torch::Tensor headingTensor(const NetworkConfig &config, data::WindowBatch &w, const torch::Device &device);
 
     /** Writes / reads a network with its format tag and architecture into an archive. */
     void writeNetwork(torch::serialize::OutputArchive &archive, const Model::Impl &impl);

@@ -89,6 +89,7 @@ namespace avin::learning
         }
     }
 
+
     TrainSummary train(const TrainOptions &o)
     {
         if (o.schedule != "fixed" && o.schedule != "cyclic")
@@ -112,8 +113,7 @@ namespace avin::learning
         torch::set_num_threads(std::max(1, o.threads));
 
         const data::Dataset trainSet = data::loadDataset(o.trainSet);
-        if (trainSet.kind == data::DatasetKind::SE2)
-            throw InputError(o.trainSet, "kind", "an SE(2) dataset needs an SE(2) network (AVINSE2)");
+        checkDatasetFitsNetwork(trainSet, o.network, o.trainSet);
         data::Dataset valSet;
         if (!o.validationSet.empty())
             valSet = data::loadDataset(o.validationSet);
@@ -121,8 +121,10 @@ namespace avin::learning
             throw InputError(o.validationSet, "kind", "differs from the training set's");
 
         // Tasks with at least one action, and inverse action frequencies over all expert steps.
+        const bool se2 = o.network.isSE2();
+        const int numActions = o.network.numActions;
         std::vector<TaskRef> tasks;
-        std::vector<double> counts(8, 0.0);
+        std::vector<double> counts(static_cast<std::size_t>(numActions), 0.0);
         for (int e = 0; e < static_cast<int>(trainSet.environments.size()); ++e)
             for (int t = 0; t < static_cast<int>(trainSet.environments[e].tasks.size()); ++t)
             {
@@ -130,7 +132,7 @@ namespace avin::learning
                 if (path.size() < 2)
                     continue;
                 tasks.push_back({e, t});
-                for (int a : data::pathActions(path, trainSet.kind, 1))
+                for (int a : data::pathActions(path, trainSet.kind, trainSet.numHeadings))
                     counts[static_cast<std::size_t>(a)] += 1;
             }
         if (tasks.empty())
@@ -138,9 +140,9 @@ namespace avin::learning
         double total = 0;
         for (double c : counts)
             total += c;
-        std::vector<float> weights(8);
-        for (int a = 0; a < 8; ++a)
-            weights[a] = counts[a] > 0 ? static_cast<float>(total / (8.0 * counts[a])) : 1.0f;
+        std::vector<float> weights(static_cast<std::size_t>(numActions));
+        for (std::size_t a = 0; a < weights.size(); ++a)
+            weights[a] = counts[a] > 0 ? static_cast<float>(total / (numActions * counts[a])) : 1.0f;
         const auto classWeights = torch::tensor(weights).to(device);
 
         Model model = Model::create(o.network, o.seed);
@@ -334,13 +336,15 @@ namespace avin::learning
                     const auto t1 = rng.uniformInt(0, H - L);
                     const auto t2 = t1 + L;
                     const auto &p = path[static_cast<std::size_t>(t1)], &q = path[static_cast<std::size_t>(t1 + 1)];
-                    data::fillWindow(env.map, p, path[static_cast<std::size_t>(t2)], false, batch, b);
-                    labels[static_cast<std::size_t>(b)] = search::moveIndex2D(q.x - p.x, q.y - p.y);
+                    data::fillWindow(env.map, p, path[static_cast<std::size_t>(t2)], se2, batch, b);
+                    labels[static_cast<std::size_t>(b)] =
+                        se2 ? data::pathActions({p, q}, trainSet.kind, trainSet.numHeadings)[0]
+                            : search::moveIndex2D(q.x - p.x, q.y - p.y);
                 }
                 auto occ = occupancyTensor(batch, device), goal = goalTensor(batch, device);
                 auto y = torch::from_blob(labels.data(), {B}, torch::kInt64).to(device);
                 optimizer->zero_grad();
-                auto logits = impl->net->forward(occ, goal);
+                auto logits = impl->net->forward(occ, goal, headingTensor(o.network, batch, device));
                 auto loss = torch::nn::functional::cross_entropy(
                     logits, y, torch::nn::functional::CrossEntropyFuncOptions().weight(classWeights));
                 loss.backward();

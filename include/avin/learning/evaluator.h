@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "avin/data/dataset.h"
+#include "avin/learning/network_config.h"
 #include "avin/data/rollout.h"
 
 namespace avin::learning
@@ -34,6 +35,11 @@ namespace avin::learning
 
     /** Tasks of a dataset as rollout tasks (maxSteps = 2 x expert actions). */
     std::vector<data::RolloutTask> rolloutTasks(const data::Dataset &ds, int maxEnvironments = 0);
+
+    /** Throws avin::InputError (naming @p source) unless the dataset fits the network: 2D datasets
+     *  for VIN / HVIN / AVIN-2D, SE(2) datasets with the same headings, footprint and cell size for
+     *  AVIN-SE2. */
+    void checkDatasetFitsNetwork(const data::Dataset &ds, const NetworkConfig &network, const std::string &source);
 
     EvalMetrics evaluate(const Model &model, const data::Dataset &ds, const EvalOptions &options);
 

@@ -1,0 +1,107 @@
+// AVIN-SE2 through the trainer and the evaluator: a tiny SE(2) run trains, validates, saves a model
+// that loads and evaluates with turns (lattice motion checks); datasets that do not fit the network
+// are refused with the reason.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "avin/data/dataset.h"
+#include "avin/grid/error.h"
+#include "avin/learning/evaluator.h"
+#include "avin/learning/model.h"
+#include "avin/learning/trainer.h"
+
+using namespace avin;
+using namespace avin::learning;
+
+namespace
+{
+    std::filesystem::path se2Dir()
+    {
+        const auto d = std::filesystem::temp_directory_path() / "avin_training_se2_test";
+        std::filesystem::create_directories(d);
+        return d;
+    }
+    const std::string &se2Data()
+    {
+        static const std::string path = [] {
+            data::GenerateOptions g;
+            g.kind = data::DatasetKind::SE2;
+            g.size = 16;
+            g.numEnvironments = 6;
+            g.tasksPerEnvironment = 3;
+            g.threads = 1;
+            g.seed = 8;
+            const auto p = (se2Dir() / "se2_16.avds").string();
+            data::saveDataset(data::generateDataset(g), p);
+            return p;
+        }();
+        return path;
+    }
+}  // namespace
+
+TEST(TrainingSE2, TinyRunTrainsValidatesAndEvaluatesWithTurns)
+{
+    TrainOptions o;
+    o.trainSet = se2Data();
+    o.validationSet = se2Data();
+    o.output = (se2Dir() / "avinse2_tiny.pt").string();
+    o.resume = false;
+    o.network = NetworkConfig::defaults(NetworkConfig::Arch::AVINSE2, 16);
+    o.epochs = 2;
+    o.batchSize = 8;
+    o.threads = 1;
+    o.progress = false;
+    o.validateEvery = 1;
+    std::filesystem::remove(o.output + ".ckpt");
+    const auto summary = train(o);
+    EXPECT_EQ(summary.epochsDone, 2);
+    EXPECT_GE(summary.bestSuccess, 0.0);
+    const Model m = Model::load(o.output, &o.network);
+    ASSERT_TRUE(m.config().isSE2());
+    EvalOptions eo;
+    eo.threads = 1;
+    eo.timedTasks = 2;
+    const auto metrics = evaluate(m, data::loadDataset(se2Data()), eo);
+    EXPECT_EQ(metrics.tasks, 18u);
+    EXPECT_GE(metrics.accuracy, 0.0);
+    EXPECT_LE(metrics.accuracy, 1.0);
+    EXPECT_GE(metrics.success, 0.0);
+    EXPECT_LE(metrics.success, 1.0);
+    std::size_t outcomes = 0;
+    for (const std::size_t n : metrics.outcomes)
+        outcomes += n;
+    EXPECT_EQ(outcomes, metrics.tasks);
+}
+
+TEST(TrainingSE2, DatasetsThatDoNotFitTheNetworkAreRefused)
+{
+    data::GenerateOptions g;
+    g.size = 16;
+    g.numEnvironments = 2;
+    g.threads = 1;
+    const auto twoD = data::generateDataset(g);
+    const auto se2 = data::loadDataset(se2Data());
+    const auto avin2d = NetworkConfig::defaults(NetworkConfig::Arch::AVIN2D, 16);
+    const auto avinse2 = NetworkConfig::defaults(NetworkConfig::Arch::AVINSE2, 16);
+    EXPECT_NO_THROW(checkDatasetFitsNetwork(twoD, avin2d, "2d"));
+    EXPECT_NO_THROW(checkDatasetFitsNetwork(se2, avinse2, "se2"));
+    auto message = [](const auto &f) {
+        try
+        {
+            f();
+        }
+        catch (const InputError &e)
+        {
+            return std::string(e.what());
+        }
+        return std::string("(no error)");
+    };
+    EXPECT_NE(message([&] { checkDatasetFitsNetwork(se2, avin2d, "se2.avds"); }).find("AVINSE2"), std::string::npos);
+    EXPECT_NE(message([&] { checkDatasetFitsNetwork(twoD, avinse2, "2d.avds"); }).find("SE(2) dataset"), std::string::npos);
+    auto otherCells = avinse2;
+    otherCells.resolution = 0.1;
+    EXPECT_NE(message([&] { checkDatasetFitsNetwork(se2, otherCells, "se2.avds"); }).find("resolution"), std::string::npos);
+    EXPECT_THROW(evaluate(Model::create(avin2d, 1), se2, EvalOptions{}), InputError);
+}
