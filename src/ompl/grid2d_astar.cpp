@@ -197,7 +197,8 @@ namespace avin::planning
     {
         checkValidity();
         freeMemory();
-        if (!grid_)
+        beginQuery();
+        if (!grid_ || !setupError_.empty())
         {
             OMPL_ERROR("%s: not configured: %s", getName().c_str(), setupError_.c_str());
             return ob::PlannerStatus::CRASH;
@@ -265,18 +266,18 @@ namespace avin::planning
             }
             return false;
         };
-        search::SearchOptions options;
-        options.weight = weight_;
-        options.checkInterval = detail::CHECK_INTERVAL;
-        options.stop = [&ptc] { return ptc(); };
+        GridQuery query{startId, goalId, gx, gy, target, isGoal, &best, {}};
+        query.options.weight = weight_;
+        query.options.checkInterval = detail::CHECK_INTERVAL;
+        query.options.stop = [&ptc] { return ptc(); };
         const auto t0 = std::chrono::steady_clock::now();
-        const search::SearchResult result =
-            astar_->solve(startId, isGoal, search::OctileHeuristic2D{&env, gx, gy}, options);
+        const GridOutcome outcome = searchGrid(query);
         searchTime_ = detail::secondsSince(t0);
+        const search::SearchResult &result = outcome.result;
         expansions_ = result.stats.expansions;
 
         const bool reached = result.found;
-        const std::vector<int> ids = reached ? result.path : astar_->pathTo(best);
+        const std::vector<int> &ids = outcome.ids;
         if (ids.empty())
             return result.stopped ? ob::PlannerStatus::TIMEOUT : ob::PlannerStatus::APPROXIMATE_SOLUTION;
         const bool appendGoal = reached && goalConnects;
@@ -307,6 +308,14 @@ namespace avin::planning
                     approximate ? "approximate" : "exact", path->getStateCount(), path->length(),
                     result.stats.expansions, 1e3 * getSearchTime());
         return {true, approximate};
+    }
+
+    Grid2DAStar::GridOutcome Grid2DAStar::searchGrid(const GridQuery &q)
+    {
+        GridOutcome out;
+        out.result = astar_->solve(q.startId, q.isGoal, search::OctileHeuristic2D{env_.get(), q.goalX, q.goalY}, q.options);
+        out.ids = out.result.found ? out.result.path : astar_->pathTo(*q.nearest);
+        return out;
     }
 
     void Grid2DAStar::getPlannerData(ob::PlannerData &data) const

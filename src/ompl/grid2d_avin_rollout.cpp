@@ -6,7 +6,6 @@
 #include <stdexcept>
 
 #include <ompl/base/SpaceInformation.h>
-#include <ompl/geometric/PathGeometric.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/String.h>
 
@@ -20,12 +19,6 @@ namespace avin::planning
 
     namespace
     {
-        void writeXY(ob::State *s, double x, double y)
-        {
-            auto *r = s->as<ob::RealVectorStateSpace::StateType>();
-            r->values[0] = x;
-            r->values[1] = y;
-        }
         void readXY(const ob::State *s, double &x, double &y)
         {
             const auto *r = s->as<ob::RealVectorStateSpace::StateType>();
@@ -121,91 +114,53 @@ namespace avin::planning
             outcome_ == detail::rolloutStopName(detail::RolloutStop::Collision) ? "1" : "0";
     }
 
-    ob::PlannerStatus Grid2DAVINRollout::solve(const ob::PlannerTerminationCondition &ptc)
+    void Grid2DAVINRollout::beginQuery()
     {
-        return detail::guardedSolve(getName(), [&] { return solveRollout(ptc); }, [this] { freeMemory(); });
-    }
-
-    ob::PlannerStatus Grid2DAVINRollout::solveRollout(const ob::PlannerTerminationCondition &ptc)
-    {
-        checkValidity();
-        freeMemory();
         steps_ = 0;
         networkCalls_ = 0;
         subgoalSteps_ = 0;
         inferenceTime_ = 0.0;
         rollout_.clear();
         outcome_ = detail::rolloutStopName(detail::RolloutStop::None);
-        if (!grid_ || !model_ || !setupError_.empty())
-        {
-            OMPL_ERROR("%s: not configured: %s", getName().c_str(),
-                       setupError_.empty() ? "setup() did not run" : setupError_.c_str());
-            return ob::PlannerStatus::CRASH;
-        }
-        if (!env_)
-            env_ = std::make_unique<search::Grid2DEnvironment>(*grid_, false);  // the policy never cuts corners
-        const ob::Goal *goal = pdef_->getGoal().get();
-        const ob::State *target = nullptr;
-        switch (detail::targetState(getName(), si_, goal, sampledGoal_, target))
-        {
-            case detail::GoalLookup::Unrecognized:
-                return ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
-            case detail::GoalLookup::Invalid:
-                return ob::PlannerStatus::INVALID_GOAL;
-            case detail::GoalLookup::Found:
-                break;
-        }
-        const ob::State *start = detail::firstValidStart(getName(), si_, pdef_);
-        if (start == nullptr)
-            return ob::PlannerStatus::INVALID_START;
+    }
 
-        int sx = 0, sy = 0, gx = 0, gy = 0;
-        bool startExact = false, goalExact = false, anyFree = false;
-        if (!findAnchor(start, true, sx, sy, startExact, anyFree))
-        {
-            OMPL_ERROR("%s: no free cell next to the start is reachable by a valid motion", getName().c_str());
-            return ob::PlannerStatus::INVALID_START;
-        }
-        const bool goalConnects = findAnchor(target, false, gx, gy, goalExact, anyFree);
-        if (!goalConnects && !anyFree)
-        {
-            OMPL_ERROR("%s: no free cell next to the goal", getName().c_str());
-            return ob::PlannerStatus::INVALID_GOAL;
-        }
-        if (ptc)
-            return ob::PlannerStatus::TIMEOUT;
-
+    Grid2DAStar::GridOutcome Grid2DAVINRollout::searchGrid(const GridQuery &q)
+    {
+        if (!model_)
+            throw std::runtime_error("no model loaded (parameter model; setup() did not run?)");
         const search::Grid2DEnvironment &env = *env_;
         learning::Model::setThreads(inferenceThreads_);
         std::vector<double> field;
         if (subgoals_)
-            field = search::costToGoField2D(env, gx, gy);
+            field = search::costToGoField2D(env, q.goalX, q.goalY);
         detail::RolloutQuery rq;
         rq.map = grid_.get();
-        rq.start = {sx, sy, 0};
-        rq.goal = {gx, gy, 0};
+        rq.start = {env.cellX(q.startId), env.cellY(q.startId), 0};
+        rq.goal = {q.goalX, q.goalY, 0};
         rq.se2 = false;
         rq.numHeadings = 1;
         rq.maxSteps = maxSteps_ > 0 ? maxSteps_ : detail::defaultMaxSteps(env.width(), env.height());
         rq.costToGo = subgoals_ ? &field : nullptr;
         rq.motionValid = [&env](const data::Pose &p, int a) { return env.isFree(p.x, p.y) && env.moveValid(p.x, p.y, a); };
-        rq.stop = [&ptc] { return ptc(); };
+        rq.stop = q.options.stop;
         detail::RolloutCounters counters{&steps_, &networkCalls_, &subgoalSteps_, &inferenceTime_};
-        const auto t0 = std::chrono::steady_clock::now();
         const detail::RolloutTrace trace = detail::runRollout(*model_, rq, counters);
-        searchTime_ = detail::secondsSince(t0);
-        expansions_ = getNetworkCallsMade();
         rollout_ = trace.poses;
         outcome_ = detail::rolloutStopName(trace.stop);
+        OMPL_DEBUG("%s: rollout %s after %zu steps (%.3f ms inference)", getName().c_str(), outcome_.c_str(), getSteps(),
+                   1e3 * getInferenceTime());
 
-        const bool reached = trace.stop == detail::RolloutStop::Goal;
+        GridOutcome out;
+        out.result.found = trace.stop == detail::RolloutStop::Goal;
+        out.result.stopped = trace.stop == detail::RolloutStop::Terminated;
+        out.result.stats.expansions = getNetworkCallsMade();
         std::size_t n = trace.poses.size();
-        if (!reached)
+        if (!out.result.found)
         {
             // The approximate solution ends at the first visit of the cell nearest to the goal state
             // (Euclidean), so it never contains a cycle.
             double tx, ty;
-            readXY(target, tx, ty);
+            readXY(q.target, tx, ty);
             double best = std::numeric_limits<double>::infinity();
             for (std::size_t i = 0; i < trace.poses.size(); ++i)
             {
@@ -219,33 +174,8 @@ namespace avin::planning
                 }
             }
         }
-        const bool appendGoal = reached && goalConnects;
-        auto path = std::make_shared<ompl::geometric::PathGeometric>(si_);
-        path->append(start);
-        ob::State *tmp = si_->allocState();
-        for (std::size_t i = startExact ? 1 : 0; i < n; ++i)
-        {
-            if (appendGoal && goalExact && i + 1 == n)
-                continue;  // the goal state itself is appended below
-            double px, py;
-            frame_.cellCenter(trace.poses[i].x, trace.poses[i].y, px, py);
-            writeXY(tmp, px, py);
-            path->append(tmp);
-        }
-        si_->freeState(tmp);
-        if (appendGoal)
-            path->append(target);
-
-        double distance = 0.0;
-        const bool satisfied = goal->isSatisfied(path->getState(path->getStateCount() - 1), &distance);
-        const bool approximate = !(appendGoal && satisfied);
-        for (std::size_t i = 0; i < path->getStateCount(); ++i)
-            solution_.push_back(si_->cloneState(path->getState(i)));
-        solutionExact_ = !approximate;
-        pdef_->addSolutionPath(path, approximate, approximate ? distance : 0.0, getName());
-        OMPL_INFORM("%s: %s solution with %zu states, length %.4f; rollout %s after %zu steps (%.3f ms, %.3f ms inference)",
-                    getName().c_str(), approximate ? "approximate" : "exact", path->getStateCount(), path->length(),
-                    outcome_.c_str(), getSteps(), 1e3 * getSearchTime(), 1e3 * getInferenceTime());
-        return {true, approximate};
+        for (std::size_t i = 0; i < n; ++i)
+            out.ids.push_back(env.stateId(trace.poses[i].x, trace.poses[i].y));
+        return out;
     }
 }  // namespace avin::planning

@@ -1,6 +1,7 @@
 #pragma once
 // Grid2DAStar: 8-connected A* on the 2D grid world, as an OMPL planner.
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -77,6 +78,37 @@ namespace avin::planning
         }
 
     protected:
+        /** \brief One grid query, as solveImpl() hands it to searchGrid(). */
+        struct GridQuery
+        {
+            int startId;
+            int goalId;
+            int goalX, goalY;
+            /** The target state (the exact goal) of the query. */
+            const ompl::base::State *target;
+            /** Goal test; also counts expansions and tracks the expanded cell nearest the target. */
+            std::function<bool(int)> isGoal;
+            /** The nearest expanded cell so far (valid after the search): an approximate path's end. */
+            const int *nearest;
+            search::SearchOptions options;  ///< weight, stop callback (the termination condition), interval
+        };
+        /** \brief What searchGrid() found: the result (found / stopped / expansions) and the grid path
+            (start anchor ... goal anchor, or ... the cell an approximate solution ends at). */
+        struct GridOutcome
+        {
+            search::SearchResult result;
+            std::vector<int> ids;
+        };
+        /** \brief The search itself (A* with the octile heuristic); derived planners replace it
+            (Grid2DAVINRollout). solveImpl() times it as the search time. */
+        virtual GridOutcome searchGrid(const GridQuery &query);
+        /** \brief Called at the start of every solve() (before any early return): per-query resets of
+            derived planners. */
+        virtual void beginQuery()
+        {
+        }
+
+        /** \brief The solve() body; exceptions are caught by solve(). */
         ompl::base::PlannerStatus solveImpl(const ompl::base::PlannerTerminationCondition &ptc);
         /** \brief Nearest free cell joined to @p state by a valid motion (the cell and its 8 neighbours). */
         bool findAnchor(const ompl::base::State *state, bool fromState, int &ix, int &iy, bool &exact,

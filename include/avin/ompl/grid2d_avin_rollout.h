@@ -57,8 +57,6 @@ namespace avin::planning
         explicit Grid2DAVINRollout(const ompl::base::SpaceInformationPtr &si, GridPtr grid = nullptr);
         ~Grid2DAVINRollout() override;
 
-        ompl::base::PlannerStatus solve(const ompl::base::PlannerTerminationCondition &ptc) override;
-        using Grid2DAStar::solve;
         /** \brief Grid2DAStar's setup, then loads and checks the model (never throws: errors make
             solve() return CRASH). */
         void setup() override;
@@ -132,8 +130,10 @@ namespace avin::planning
         }
 
     protected:
-        /** \brief The solve() body; exceptions are caught by solve(). */
-        ompl::base::PlannerStatus solveRollout(const ompl::base::PlannerTerminationCondition &ptc);
+        /** \brief The rollout in place of Grid2DAStar's search (anchors, goal joins and the path
+            come from Grid2DAStar::solveImpl). */
+        GridOutcome searchGrid(const GridQuery &query) override;
+        void beginQuery() override;
 
         std::string modelPath_;
         std::string loadedModelPath_;
