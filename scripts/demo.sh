@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # The main job, from a fresh Debian 12 machine: installs the packages, builds, and runs the default
-# OMPL benchmark comparison (benchmarks/configs/default.cfg: this library's lattice A* and
-# AVIN-guided search against RRTConnect and BIT* on SE(2) footprint problems), printing the summary
-# table; then plans one 2D
-# and one SE(2) query with the `avin` tool. Outputs under out/. Idempotent.
+# OMPL benchmark comparison (benchmarks/configs/default.cfg: this library's lattice A*, AVIN-guided
+# search and AVIN rollout against RRTConnect and BIT* on SE(2) footprint problems), printing the
+# summary table; then plans one 2D and one SE(2) query with the `avin` tool. Outputs under out/.
+# Idempotent.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
