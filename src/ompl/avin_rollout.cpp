@@ -90,6 +90,11 @@ namespace avin::planning
     void AVINRollout::clear()
     {
         LatticeAStar::clear();
+        resetRollout();
+    }
+
+    void AVINRollout::resetRollout()
+    {
         steps_ = 0;
         networkCalls_ = 0;
         subgoalSteps_ = 0;
@@ -114,12 +119,7 @@ namespace avin::planning
     LatticeAStar::LatticeOutcome AVINRollout::searchLattice(const LatticeQuery &q)
     {
         const auto &env = *world_->lattice;
-        steps_ = 0;
-        networkCalls_ = 0;
-        subgoalSteps_ = 0;
-        inferenceTime_ = 0.0;
-        rollout_.clear();
-        outcome_ = detail::rolloutStopName(detail::RolloutStop::None);
+        resetRollout();
         learning::Model::setThreads(inferenceThreads_);
 
         // One 2D cost-to-go field per query (the subgoals'), over the any-heading-free cells.

@@ -93,12 +93,7 @@ namespace avin::planning
     void Grid2DAVINRollout::clear()
     {
         Grid2DAStar::clear();
-        steps_ = 0;
-        networkCalls_ = 0;
-        subgoalSteps_ = 0;
-        inferenceTime_ = 0.0;
-        rollout_.clear();
-        outcome_ = detail::rolloutStopName(detail::RolloutStop::None);
+        beginQuery();  // the per-query rollout state
     }
 
     void Grid2DAVINRollout::getPlannerData(ob::PlannerData &data) const

@@ -139,6 +139,8 @@ namespace avin::planning
     protected:
         /** \brief The rollout in place of the lattice search. */
         LatticeOutcome searchLattice(const LatticeQuery &query) override;
+        /** \brief Zeroes the counters, the rollout and its outcome (clear() and every search). */
+        void resetRollout();
 
         std::string modelPath_;
         std::string loadedModelPath_;
