@@ -1,5 +1,7 @@
 #include "avin/ompl/avin_guided_search.h"
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -11,6 +13,7 @@
 #include "avin/learning/value_map.h"
 #include "avin/ompl/value_map_objective.h"
 #include "planner_common.h"
+#include "rollout_core.h"
 
 namespace avin::planning
 {
@@ -23,7 +26,8 @@ namespace avin::planning
         specs_.optimizingPaths = false;  // bounded-suboptimal
         // LatticeAStar's "weight" is replaced by "bound" (focal bound or wA* weight).
         params().remove("weight");
-        declareParam<std::string>("mode", this, &AVINGuidedSearch::setMode, &AVINGuidedSearch::getMode, "focal,weighted");
+        declareParam<std::string>("mode", this, &AVINGuidedSearch::setMode, &AVINGuidedSearch::getMode,
+                                  "focal,weighted,repair");
         declareParam<double>("bound", this, &AVINGuidedSearch::setBound, &AVINGuidedSearch::getBound, "1.:0.01:5.");
         declareParam<std::string>("guide", this, &AVINGuidedSearch::setGuide, &AVINGuidedSearch::getGuide, "avin,classical");
         declareParam<std::string>("model", this, &AVINGuidedSearch::setModel, &AVINGuidedSearch::getModel);
@@ -33,6 +37,7 @@ namespace avin::planning
                           "1:1:64");
         addPlannerProgressProperty("network calls INTEGER", [this] { return std::to_string(getNetworkCallsMade()); });
         addPlannerProgressProperty("inference time REAL", [this] { return ompl::toString(getInferenceTime()); });
+        addPlannerProgressProperty("rollout steps INTEGER", [this] { return std::to_string(getRolloutSteps()); });
     }
 
     AVINGuidedSearch::~AVINGuidedSearch() = default;
@@ -43,13 +48,26 @@ namespace avin::planning
             mode_ = Mode::Focal;
         else if (mode == "weighted")
             mode_ = Mode::Weighted;
+        else if (mode == "repair")
+            mode_ = Mode::Repair;
         else
-            throw std::invalid_argument("AVINGuidedSearch: mode must be focal or weighted, got \"" + mode + "\"");
+            throw std::invalid_argument("AVINGuidedSearch: mode must be focal, weighted or repair, got \"" + mode +
+                                        "\"");
+        setup_ = false;  // repair mode loads another kind of model
     }
 
     std::string AVINGuidedSearch::getMode() const
     {
-        return mode_ == Mode::Focal ? "focal" : "weighted";
+        switch (mode_)
+        {
+            case Mode::Focal:
+                return "focal";
+            case Mode::Weighted:
+                return "weighted";
+            case Mode::Repair:
+                return "repair";
+        }
+        return "?";
     }
 
     void AVINGuidedSearch::setBound(double bound)
@@ -100,11 +118,16 @@ namespace avin::planning
             return;  // LatticeAStar reported the problem
         if (!focal_ || &focal_->environment() != world_->lattice.get())
             focal_ = std::make_unique<search::FocalSearch<search::SE2LatticeEnvironment>>(*world_->lattice);
-        if (!avinGuide_)
+        if (!avinGuide_ && mode_ != Mode::Repair)
             return;
         // Not thrown from here (Benchmark calls setup() outside its try block): solve() reports CRASH.
         try
         {
+            if (mode_ == Mode::Repair)
+            {
+                setupRepair();
+                return;
+            }
             if (modelPath_.empty())
                 throw std::runtime_error("guide \"avin\" needs a model file (parameter model; or guide=classical)");
             const std::string calPath = calibrationPath_.empty() ? modelPath_ + ".calib.json" : calibrationPath_;
@@ -128,9 +151,27 @@ namespace avin::planning
             setupError_ = e.what();
             OMPL_ERROR("%s: %s", getName().c_str(), setupError_.c_str());
             model_.reset();
+            loadedModelPath_.clear();
             calibration_.reset();
             astar_.reset();
         }
+    }
+
+    void AVINGuidedSearch::setupRepair()
+    {
+        // The rollout needs an AVIN-SE2 policy for this lattice's headings; no calibration.
+        if (!model_ || loadedModelPath_ != modelPath_ || !model_->config().isSE2())
+        {
+            model_.reset();
+            model_ = detail::loadRolloutModel(getName() + " (mode repair)", modelPath_, true);
+            loadedModelPath_ = modelPath_;
+            loadedCalibrationPath_.clear();
+            calibration_.reset();
+        }
+        const int nh = world_->lattice->numHeadings();
+        if (model_->config().numOrientations != nh)
+            throw std::runtime_error("model " + modelPath_ + " has " + std::to_string(model_->config().numOrientations) +
+                                     " orientations, the lattice " + std::to_string(nh) + " headings");
     }
 
     void AVINGuidedSearch::clear()
@@ -138,6 +179,8 @@ namespace avin::planning
         LatticeAStar::clear();
         callsMade_ = 0;
         inferenceTime_ = 0.0;
+        rolloutSteps_ = 0;
+        rolloutOutcome_ = detail::rolloutStopName(detail::RolloutStop::None);
     }
 
     void AVINGuidedSearch::getPlannerData(ob::PlannerData &data) const
@@ -145,10 +188,18 @@ namespace avin::planning
         LatticeAStar::getPlannerData(data);
         data.properties["network calls INTEGER"] = std::to_string(callsMade_);
         data.properties["inference time REAL"] = ompl::toString(inferenceTime_);
+        if (mode_ == Mode::Repair)
+        {
+            data.properties["rollout steps INTEGER"] = std::to_string(getRolloutSteps());
+            data.properties["rollout reached goal BOOLEAN"] =
+                rolloutOutcome_ == detail::rolloutStopName(detail::RolloutStop::Goal) ? "1" : "0";
+        }
     }
 
     LatticeAStar::LatticeOutcome AVINGuidedSearch::searchLattice(const LatticeQuery &q)
     {
+        if (mode_ == Mode::Repair)
+            return rolloutThenRepair(q);
         const auto &env = *world_->lattice;
         const auto t0 = std::chrono::steady_clock::now();
         const search::SE2Heuristic h(env, q.goal.ix, q.goal.iy, q.goal.heading, heuristic_);
@@ -199,6 +250,106 @@ namespace avin::planning
                 out.cost = astar_->cost(out.ids.back());
         }
         searchTime_ = detail::secondsSince(t1);
+        return out;
+    }
+
+    LatticeAStar::LatticeOutcome AVINGuidedSearch::rolloutThenRepair(const LatticeQuery &q)
+    {
+        const auto &env = *world_->lattice;
+        callsMade_ = 0;
+        inferenceTime_ = 0.0;
+        rolloutSteps_ = 0;
+        const auto t0 = std::chrono::steady_clock::now();
+        const search::SE2Heuristic h(env, q.goal.ix, q.goal.iy, q.goal.heading, heuristic_);
+        double fieldSeconds = 0.0;
+
+        // 1. The pure AVIN-SE2 policy from the start anchor.
+        std::atomic<std::size_t> steps{0}, calls{0}, subgoalSteps{0};
+        std::atomic<double> inference{0.0};
+        const detail::RolloutTrace trace = detail::runLatticeRollout(
+            *model_, env, world_->grid, q.startId, q.goal.ix, q.goal.iy, q.goal.heading,
+            detail::defaultMaxSteps(env.width(), env.height()), true, q.options.stop,
+            detail::RolloutCounters{&steps, &calls, &subgoalSteps, &inference}, fieldSeconds);
+        rolloutSteps_ = steps;
+        callsMade_ = calls;
+        inferenceTime_ = inference;
+        rolloutOutcome_ = detail::rolloutStopName(trace.stop);
+        heuristicTime_ = detail::secondsSince(t0);
+
+        std::vector<int> prefix;
+        std::vector<double> prefixCost{0.0};  // cost from the start to prefix[i], in cells
+        for (std::size_t i = 0; i < trace.poses.size(); ++i)
+        {
+            prefix.push_back(env.stateId(trace.poses[i].x, trace.poses[i].y, trace.poses[i].h));
+            if (i > 0)
+                prefixCost.push_back(prefixCost.back() +
+                                     env.geometry().motions()[static_cast<std::size_t>(trace.actions[i - 1])].cost);
+        }
+        LatticeOutcome out;
+        if (trace.stop == detail::RolloutStop::Goal)
+        {
+            out.result.found = true;
+            out.ids = prefix;
+            out.cost = prefixCost.back();
+            return out;
+        }
+
+        // 2. Repair: a focal search (classical guide, the same bound) from the visited pose with the
+        // least admissible cost-to-go (its first visit: the prefix up to it has no cycle). If the goal
+        // is unreachable from there, search again from the start anchor, so the planner is complete
+        // whatever the rollout did (the lattice's motions need not be reversible for this).
+        std::size_t k = 0;
+        for (std::size_t i = 1; i < prefix.size(); ++i)
+            if (h(prefix[i]) < h(prefix[k]))
+                k = i;
+        if (trace.stop == detail::RolloutStop::Terminated)
+            k = 0;  // no time was left for a search: report the start (approximate)
+        const auto t1 = std::chrono::steady_clock::now();
+        search::FocalOptions fo;
+        fo.bound = bound_;
+        fo.stop = q.options.stop;
+        fo.checkInterval = q.options.checkInterval;
+        auto classical = [&h](int s) { return h(s); };
+        std::size_t expansions = 0, generated = 0;
+        auto attempt = [&](std::size_t from) {
+            out.result = focal_->solve(prefix[from], q.isGoal, h, classical, fo);
+            expansions += out.result.stats.expansions;
+            generated += out.result.stats.generated;
+            return out.result.found;
+        };
+        bool found = trace.stop != detail::RolloutStop::Terminated && attempt(k);
+        if (!found && !out.result.stopped && k != 0 && trace.stop != detail::RolloutStop::Terminated)
+        {
+            k = 0;
+            found = attempt(0);
+        }
+        searchTime_ = detail::secondsSince(t1);
+        out.result.stats.expansions = expansions;
+        out.result.stats.generated = generated;
+        out.result.stopped = out.result.stopped || trace.stop == detail::RolloutStop::Terminated;
+        std::vector<int> tail = found ? out.result.path : focal_->pathTo(*q.nearest);
+        if (trace.stop == detail::RolloutStop::Terminated || tail.empty())
+            tail = {prefix[k]};
+        // Splice: where the searched tail passes a pose of the prefix, continue from that pose's
+        // first visit (drops the detour in between).
+        std::size_t cut = k;
+        std::size_t tailFrom = 0;
+        for (std::size_t t = tail.size(); t-- > 0;)
+        {
+            const auto it = std::find(prefix.begin(), prefix.begin() + static_cast<std::ptrdiff_t>(k) + 1, tail[t]);
+            if (it != prefix.begin() + static_cast<std::ptrdiff_t>(k) + 1)
+            {
+                cut = static_cast<std::size_t>(it - prefix.begin());
+                tailFrom = t;
+                break;
+            }
+        }
+        out.ids.assign(prefix.begin(), prefix.begin() + static_cast<std::ptrdiff_t>(cut));
+        out.ids.insert(out.ids.end(), tail.begin() + static_cast<std::ptrdiff_t>(tailFrom), tail.end());
+        out.cost = prefixCost[cut];
+        if (tail.size() > tailFrom + 1)
+            out.cost += focal_->cost(tail.back()) - focal_->cost(tail[tailFrom]);
+        out.result.found = found;
         return out;
     }
 }  // namespace avin::planning

@@ -122,41 +122,15 @@ namespace avin::planning
         resetRollout();
         learning::Model::setThreads(inferenceThreads_);
 
-        // One 2D cost-to-go field per query (the subgoals'), over the any-heading-free cells.
-        const auto t0 = std::chrono::steady_clock::now();
-        std::unique_ptr<search::SE2Heuristic> field;
-        if (subgoals_)
-            field = std::make_unique<search::SE2Heuristic>(env, q.goal.ix, q.goal.iy, q.goal.heading,
-                                                           search::SE2Heuristic::Kind::Dijkstra2D);
-        heuristicTime_ = detail::secondsSince(t0);
-
-        detail::RolloutQuery rq;
-        rq.map = &world_->grid;
-        rq.start = {env.cellX(q.startId), env.cellY(q.startId), env.heading(q.startId)};
-        rq.goal = {q.goal.ix, q.goal.iy, q.goal.heading};
-        rq.se2 = true;
-        rq.numHeadings = env.numHeadings();
-        rq.maxSteps = maxSteps_ > 0 ? maxSteps_ : detail::defaultMaxSteps(env.width(), env.height());
-        rq.costToGo = field ? &field->field() : nullptr;
-        const int nh = env.numHeadings(), goalHeading = q.goal.heading;
-        rq.subgoalHeading = [&env, nh, goalHeading](int x, int y) {
-            // The valid heading nearest to the goal heading (the counter-clockwise one on a tie).
-            for (int d = 0; d <= nh / 2; ++d)
-                for (const int h : {goalHeading + d, goalHeading - d})
-                {
-                    const int k = ((h % nh) + nh) % nh;
-                    if (env.poseValid(x, y, k))
-                        return k;
-                }
-            return goalHeading;
-        };
-        rq.motionValid = [&env](const data::Pose &p, int a) { return env.motionValid(p.x, p.y, p.h, a); };
-        rq.stop = q.options.stop;
         detail::RolloutCounters counters{&steps_, &networkCalls_, &subgoalSteps_, &inferenceTime_};
-
+        const int maxSteps = maxSteps_ > 0 ? maxSteps_ : detail::defaultMaxSteps(env.width(), env.height());
         const auto t1 = std::chrono::steady_clock::now();
-        const detail::RolloutTrace trace = detail::runRollout(*model_, rq, counters);
-        searchTime_ = detail::secondsSince(t1);
+        double fieldSeconds = 0.0;
+        const detail::RolloutTrace trace =
+            detail::runLatticeRollout(*model_, env, world_->grid, q.startId, q.goal.ix, q.goal.iy, q.goal.heading,
+                                      maxSteps, subgoals_, q.options.stop, counters, fieldSeconds);
+        heuristicTime_ = fieldSeconds;
+        searchTime_ = detail::secondsSince(t1) - fieldSeconds;
         rollout_ = trace.poses;
         outcome_ = detail::rolloutStopName(trace.stop);
 

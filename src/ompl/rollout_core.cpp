@@ -207,4 +207,42 @@ namespace avin::planning::detail
             throw std::invalid_argument(planner + ": inference_threads must be in 1..256, got " +
                                         std::to_string(threads));
     }
+
+    RolloutTrace runLatticeRollout(const learning::Model &model, const search::SE2LatticeEnvironment &env,
+                                   const grid::OccupancyGrid &windowMap, int startId, int goalX, int goalY,
+                                   int goalHeading, int maxSteps, bool subgoals, std::function<bool()> stop,
+                                   const RolloutCounters &counters, double &fieldSeconds)
+    {
+        // One 2D cost-to-go field per query (the subgoals'), over the any-heading-free cells.
+        const auto t0 = std::chrono::steady_clock::now();
+        std::unique_ptr<search::SE2Heuristic> field;
+        if (subgoals)
+            field = std::make_unique<search::SE2Heuristic>(env, goalX, goalY, goalHeading,
+                                                           search::SE2Heuristic::Kind::Dijkstra2D);
+        fieldSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+        RolloutQuery rq;
+        rq.map = &windowMap;
+        rq.start = {env.cellX(startId), env.cellY(startId), env.heading(startId)};
+        rq.goal = {goalX, goalY, goalHeading};
+        rq.se2 = true;
+        rq.numHeadings = env.numHeadings();
+        rq.maxSteps = maxSteps;
+        rq.costToGo = field ? &field->field() : nullptr;
+        const int nh = env.numHeadings();
+        rq.subgoalHeading = [&env, nh, goalHeading](int x, int y) {
+            // The valid heading nearest to the goal heading (the counter-clockwise one on a tie).
+            for (int d = 0; d <= nh / 2; ++d)
+                for (const int h : {goalHeading + d, goalHeading - d})
+                {
+                    const int k = ((h % nh) + nh) % nh;
+                    if (env.poseValid(x, y, k))
+                        return k;
+                }
+            return goalHeading;
+        };
+        rq.motionValid = [&env](const data::Pose &p, int a) { return env.motionValid(p.x, p.y, p.h, a); };
+        rq.stop = std::move(stop);
+        return runRollout(model, rq, counters);
+    }
 }  // namespace avin::planning::detail

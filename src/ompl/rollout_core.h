@@ -18,6 +18,11 @@ namespace avin::learning
     class Model;
 }  // namespace avin::learning
 
+namespace avin::search
+{
+    class SE2LatticeEnvironment;
+}  // namespace avin::search
+
 namespace avin::planning::detail
 {
     /** Why a rollout ended. */
@@ -92,6 +97,16 @@ namespace avin::planning::detail
      *  order of the checks after a move (goal, step limit, revisit) is data::rollout's.
      *  @throws avin::Error on an action outside the model's range. */
     RolloutTrace runRollout(const learning::Model &model, const RolloutQuery &q, const RolloutCounters &counters);
+
+    /** The SE(2) lattice rollout of AVINRollout and of AVINGuidedSearch's repair mode, from lattice
+     *  state @p startId to the pose (@p goalX, @p goalY, @p goalHeading): the network sees @p windowMap;
+     *  with @p subgoals, goals outside the window are replaced by the window cell with the least
+     *  dijkstra2d cost-to-go, shown with the valid heading nearest to the goal heading. The motions
+     *  are @p env's. Sets @p fieldSeconds to the time spent on the cost-to-go field. */
+    RolloutTrace runLatticeRollout(const learning::Model &model, const search::SE2LatticeEnvironment &env,
+                                   const grid::OccupancyGrid &windowMap, int startId, int goalX, int goalY,
+                                   int goalHeading, int maxSteps, bool subgoals, std::function<bool()> stop,
+                                   const RolloutCounters &counters, double &fieldSeconds);
 
     /** Loads a model file for a rollout planner and checks its kind: @p se2 needs an AVIN-SE2
      *  network, otherwise a 2D one (AVIN-2D, VIN, HVIN). @throws std::runtime_error with a message

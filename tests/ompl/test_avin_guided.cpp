@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
+#include <tuple>
+
+#include <ompl/base/PlannerData.h>
 
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/util/Console.h>
@@ -217,4 +221,132 @@ TEST(OmplAVINGuided, BadSetupsAndParameters)
     const auto &props = planner.getPlannerProgressProperties();
     EXPECT_TRUE(props.count("network calls INTEGER"));
     EXPECT_TRUE(props.count("expansions INTEGER"));
+}
+
+namespace
+{
+    std::shared_ptr<AVINGuidedSearch> repair(const ob::SpaceInformationPtr &si, double bound = 1.0)
+    {
+        auto p = std::make_shared<AVINGuidedSearch>(si);
+        EXPECT_TRUE(p->params().setParam("mode", "repair"));
+        EXPECT_TRUE(p->params().setParam("bound", std::to_string(bound)));
+        EXPECT_TRUE(p->params().setParam("model", tiny().se2Model));
+        return p;
+    }
+}  // namespace
+
+// Mode repair: the rollout of an (untrained) AVIN-SE2 policy, then a focal search from where it came
+// nearest: exact exactly where LatticeAStar is exact, never cheaper than the optimum, FCL-valid.
+TEST(OmplAVINGuided, RepairIsCompleteWithValidPaths)
+{
+    avin::grid::Rng rng(78);
+    int exact = 0, repaired = 0;
+    for (std::uint64_t seed = 1; seed <= 4; ++seed)
+    {
+        FootprintProblem p(randomMap(seed), avin::grid::Footprint::centauro());
+        const auto &env = *p.world()->lattice;
+        for (int q = 0; q < 3; ++q)
+        {
+            avin::planning::LatticePose s{}, t{};
+            auto pick = [&](avin::planning::LatticePose &x) {
+                do
+                    x = {static_cast<int>(rng.uniformInt(0, 32)), static_cast<int>(rng.uniformInt(0, 32)),
+                         static_cast<int>(rng.uniformInt(0, 16))};
+                while (!env.poseValid(x.ix, x.iy, x.heading));
+            };
+            pick(s);
+            pick(t);
+            og::SimpleSetup ref(p.spaceInformation());
+            ref.setStartAndGoalStates(p.latticeState(s.ix, s.iy, s.heading), p.latticeState(t.ix, t.iy, t.heading));
+            auto astar = std::make_shared<LatticeAStar>(ref.getSpaceInformation());
+            ref.setPlanner(astar);
+            const ob::PlannerStatus::StatusType refStatus = ref.solve(10.0);
+
+            og::SimpleSetup ss(p.spaceInformation());
+            ss.setStartAndGoalStates(p.latticeState(s.ix, s.iy, s.heading), p.latticeState(t.ix, t.iy, t.heading));
+            auto planner = repair(ss.getSpaceInformation());
+            ss.setPlanner(planner);
+            const ob::PlannerStatus::StatusType status = ss.solve(30.0);
+            ASSERT_EQ(status, refStatus) << "seed " << seed << " query " << q;
+            EXPECT_GE(planner->getNetworkCallsMade(), 1u);
+            EXPECT_EQ(planner->getNetworkCallsMade(), planner->getRolloutSteps());
+            if (status != ob::PlannerStatus::EXACT_SOLUTION)
+                continue;
+            ++exact;
+            EXPECT_GE(planner->getLatticeCost(), astar->getLatticeCost() - 1e-9);
+            expectValid(p.spaceInformation(), ss.getSolutionPath());
+            // the lattice path is a chain of lattice motions without a repeated pose
+            const auto &lp = planner->getLatticePath();
+            std::set<std::tuple<int, int, int>> seen;
+            for (const auto &x : lp)
+                EXPECT_TRUE(seen.insert({x.ix, x.iy, x.heading}).second) << "repeated pose";
+            // no search when the rollout reached the goal by itself
+            ob::PlannerData data(ss.getSpaceInformation());
+            planner->getPlannerData(data);
+            if (data.properties.at("rollout reached goal BOOLEAN") == "1")
+            {
+                EXPECT_EQ(planner->getExpansions(), 0u);
+            }
+            else
+            {
+                EXPECT_GT(planner->getExpansions(), 0u);
+                ++repaired;
+            }
+        }
+    }
+    EXPECT_GT(exact, 6);
+    EXPECT_GT(repaired, 0);  // the untrained policy fails somewhere, the search repairs it
+}
+
+TEST(OmplAVINGuided, RepairUnreachableGoalTerminationAndBadModels)
+{
+    // a wall splits the map: the goal side cannot be reached; the search after the rollout proves it
+    avin::grid::OccupancyGrid g(32, 32, 0.2);
+    for (int y = 0; y < 32; ++y)
+        g.set(16, y, true);
+    FootprintProblem p(g, avin::grid::Footprint::centauro());
+    {
+        og::SimpleSetup ss(p.spaceInformation());
+        ss.setStartAndGoalStates(p.latticeState(5, 16, 0), p.latticeState(27, 16, 0));
+        auto planner = repair(ss.getSpaceInformation());
+        ss.setPlanner(planner);
+        EXPECT_EQ(ss.solve(30.0), ob::PlannerStatus::APPROXIMATE_SOLUTION);
+        expectValid(p.spaceInformation(), ss.getSolutionPath());
+        EXPECT_GT(planner->getExpansions(), 0u);
+    }
+    // termination: polled after every network call
+    {
+        FootprintProblem open(avin::grid::OccupancyGrid(48, 48, 0.2), avin::grid::Footprint::centauro());
+        og::SimpleSetup ss(open.spaceInformation());
+        ss.setStartAndGoalStates(open.latticeState(3, 3, 0), open.latticeState(44, 44, 8));
+        auto planner = repair(ss.getSpaceInformation());
+        ss.setPlanner(planner);
+        ss.setup();
+        int checks = 0;
+        const auto status = ss.solve(ob::PlannerTerminationCondition([&checks] { return ++checks > 3; }));
+        EXPECT_TRUE(status == ob::PlannerStatus::TIMEOUT || status == ob::PlannerStatus::APPROXIMATE_SOLUTION ||
+                    status == ob::PlannerStatus::EXACT_SOLUTION);
+        EXPECT_LE(planner->getNetworkCallsMade(), 3u);
+        EXPECT_EQ(planner->getExpansions(), 0u);
+        // clear(): the same query without a limit is exact
+        planner->clear();
+        EXPECT_EQ(planner->getRolloutSteps(), 0u);
+        ss.getProblemDefinition()->clearSolutionPaths();
+        EXPECT_EQ(ss.solve(30.0), ob::PlannerStatus::EXACT_SOLUTION);
+    }
+    // repair needs an AVIN-SE2 model: none, a 2D one, a missing file -> CRASH
+    auto solveWith = [&](const std::string &model) {
+        og::SimpleSetup ss(p.spaceInformation());
+        ss.setStartAndGoalStates(p.latticeState(5, 16, 0), p.latticeState(8, 20, 4));
+        auto planner = std::make_shared<AVINGuidedSearch>(ss.getSpaceInformation());
+        EXPECT_TRUE(planner->params().setParam("mode", "repair"));
+        if (!model.empty())
+            EXPECT_TRUE(planner->params().setParam("model", model));
+        ss.setPlanner(planner);
+        return ss.solve(5.0);
+    };
+    EXPECT_EQ(solveWith(""), ob::PlannerStatus::CRASH);
+    EXPECT_EQ(solveWith(tiny().model), ob::PlannerStatus::CRASH);
+    EXPECT_EQ(solveWith("/nonexistent/model.pt"), ob::PlannerStatus::CRASH);
+    EXPECT_EQ(solveWith(tiny().se2Model), ob::PlannerStatus::EXACT_SOLUTION);
 }

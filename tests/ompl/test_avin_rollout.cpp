@@ -31,6 +31,7 @@
 #include "avin/ompl/grid2d_avin_rollout.h"
 #include "avin/ompl/grid2d_problem.h"
 #include "avin/search/grid2d.h"
+#include "tiny_model.h"
 
 using avin::planning::AVINRollout;
 using avin::planning::FootprintProblem;
@@ -58,15 +59,7 @@ namespace
     /** A tiny untrained AVIN-SE2 model, written once to a temporary file. */
     const std::string &modelSE2()
     {
-        static const std::string path = []
-        {
-            const auto file = std::filesystem::temp_directory_path() /
-                              ("avin_rollout_test_se2_" + std::to_string(::getpid()) + ".pt");
-            learning::Model::create(learning::NetworkConfig::defaults(learning::NetworkConfig::Arch::AVINSE2, 16), 5)
-                .save(file.string());
-            return file.string();
-        }();
-        return path;
+        return avin_test::tinyModel().se2Model;
     }
 
     void expectValidPath(const ob::SpaceInformationPtr &si, const og::PathGeometric &path)

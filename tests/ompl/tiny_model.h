@@ -1,6 +1,7 @@
 #pragma once
 // Test fixture shared by the OMPL tests of the learned planners: a tiny untrained AVIN-2D model
-// (16 x 16 windows) and its value calibration, written once to temporary files.
+// (16 x 16 windows) and its value calibration, and a tiny untrained AVIN-SE2 model (16 x 16, 16
+// orientations), written once to temporary files.
 #include <filesystem>
 #include <string>
 
@@ -12,7 +13,7 @@ namespace avin_test
 {
     struct TinyModel
     {
-        std::string model, calibration, foreignModel;
+        std::string model, calibration, foreignModel, se2Model;
         TinyModel()
         {
             namespace learning = avin::learning;
@@ -20,6 +21,9 @@ namespace avin_test
             model = (dir / "avin_ompl_test_tiny.pt").string();
             calibration = model + ".calib.json";
             foreignModel = (dir / "avin_ompl_test_tiny_other.pt").string();
+            se2Model = (dir / "avin_ompl_test_tiny_se2.pt").string();
+            learning::Model::create(learning::NetworkConfig::defaults(learning::NetworkConfig::Arch::AVINSE2, 16), 5)
+                .save(se2Model);
             const auto config = learning::NetworkConfig::defaults(learning::NetworkConfig::Arch::AVIN2D, 16);
             const auto m = learning::Model::create(config, 3);
             m.save(model);

@@ -29,11 +29,20 @@ namespace avin::planning
          admissible heuristic itself (the ablation without a network).
        - mode "weighted": weighted A* with f = g + bound x h_guide (h_guide as above). Complete, but
          the guide is not admissible, so there is no cost bound; reported for comparison.
+       - mode "repair": rollout then repair. The pure AVIN-SE2 policy (`model` must be an AVIN-SE2
+         model; as AVINRollout with its defaults: subgoals on, 4 x (width + height) steps) runs
+         from the start; if it reaches the goal that is the solution (no search at all). Otherwise
+         a focal search (bound, classical guide) runs from the visited pose with the least
+         admissible cost-to-go to the goal, and the solution is the rollout up to that pose plus
+         the searched rest; if the goal is unreachable from there, the search is rerun from the
+         start, so the mode is complete. No cost bound (the rollout part is the policy's).
+         Expansions count the search only; the rollout's network calls are reported separately.
        The network sees the lattice's any-heading-free cells as its 2D map (the cells where some
        heading of the footprint is valid), the same relaxation the dijkstra2d heuristics use.
 
        Parameters: mode, bound (>= 1), guide, heuristic, model (file), calibration (file; default
-       <model>.calib.json), network_calls. Progress: expansions, network calls, inference time.
+       <model>.calib.json), network_calls. Progress: expansions, network calls, inference time,
+       rollout steps.
 
        @par External documentation
        J. Pearl, J. H. Kim, Studies in Semi-Admissible Heuristics, IEEE TPAMI 4(4), 1982 (focal
@@ -51,7 +60,7 @@ namespace avin::planning
         void clear() override;
         void getPlannerData(ompl::base::PlannerData &data) const override;
 
-        /** \brief focal | weighted. @throws std::invalid_argument otherwise. */
+        /** \brief focal | weighted | repair. @throws std::invalid_argument otherwise. */
         void setMode(const std::string &mode);
         std::string getMode() const;
         /** \brief The suboptimality bound (focal) or heuristic weight (weighted), >= 1. */
@@ -90,14 +99,24 @@ namespace avin::planning
         {
             return inferenceTime_;
         }
+        /** \brief Repair mode: actions of the last solve()'s rollout. */
+        std::size_t getRolloutSteps() const
+        {
+            return rolloutSteps_;
+        }
 
     protected:
         LatticeOutcome searchLattice(const LatticeQuery &query) override;
+        /** \brief Mode repair: the rollout, then a search from where it is nearest to the goal. */
+        LatticeOutcome rolloutThenRepair(const LatticeQuery &query);
+        /** \brief Loads and checks the AVIN-SE2 rollout model. @throws std::runtime_error. */
+        void setupRepair();
 
         enum class Mode
         {
             Focal,
-            Weighted
+            Weighted,
+            Repair
         };
         Mode mode_{Mode::Focal};
         double bound_{1.05};
@@ -111,6 +130,8 @@ namespace avin::planning
         std::unique_ptr<search::FocalSearch<search::SE2LatticeEnvironment>> focal_;
         std::size_t callsMade_{0};
         double inferenceTime_{0.0};
+        std::size_t rolloutSteps_{0};
+        std::string rolloutOutcome_{"none"};
     };
 
     using AVINGuidedSearchPtr = std::shared_ptr<AVINGuidedSearch>;
