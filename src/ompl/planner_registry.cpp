@@ -378,7 +378,8 @@ namespace avin::planning
         r.add<Grid2DAStar>("grid2dastar", "AVIN-OMPL Grid2DAStar: 8-connected A* on the 2D grid (realvector2 problems)");
         r.add<AVINGuidedSearch>("avinguided",
                                 "AVIN-OMPL AVINGuidedSearch: focal / weighted search on the SE(2) lattice guided by an AVIN "
-                                "value map (complete; focal: cost <= bound x optimal)");
+                                "value map, or an AVIN-SE2 rollout repaired by search (complete; focal: cost <= "
+                                "bound x optimal)");
         r.add<AVINRollout>("avinrollout",
                            "AVIN-OMPL AVINRollout: the pure AVIN-SE2 policy on the SE(2) lattice (re-inference per step, "
                            "subgoals beyond the window; needs parameter model)");
