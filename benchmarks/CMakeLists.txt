@@ -24,3 +24,13 @@ if(TARGET avin_learning)
   target_compile_options(bench_learning PRIVATE ${AVIN_WARNINGS})
   target_compile_definitions(bench_learning PRIVATE AVIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# OMPL layer: one planner query through the Planner API (LatticeAStar, AVINGuidedSearch) on 20
+# generated 32 x 32 SE(2) worlds, with and without the evaluation thread that ompl::tools::Benchmark's
+# termination condition starts (docs/PERFORMANCE.md).
+if(TARGET avin_ompl)
+  add_executable(bench_planners bench_planners.cpp)
+  target_link_libraries(bench_planners PRIVATE avin_ompl benchmark::benchmark)
+  target_compile_options(bench_planners PRIVATE ${AVIN_WARNINGS})
+  target_compile_definitions(bench_planners PRIVATE AVIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
