@@ -10,13 +10,14 @@ BUDGET=${3:-120}
 SIZE=${SIZE:-32}
 AVIN=${AVIN:-build/src/avin}
 DATA=${DATA:-data}
+THREADS=${THREADS:-2}
 [ -f "$DATA/${KIND}_${SIZE}_train.avds" ] || "$AVIN" generate --kind "$KIND" --size "$SIZE" --seed 1 --out "$DATA"
 name=$(echo "$ARCH" | tr 'A-Z' 'a-z')_${KIND}_${SIZE}
 # OpenMP threads spin while waiting; on a shared 2-core machine passive waiting keeps training stable.
 export OMP_WAIT_POLICY=PASSIVE
 exec "$AVIN" train --arch "$ARCH" --size "$SIZE" --train "$DATA/${KIND}_${SIZE}_train.avds" \
   --val "$DATA/${KIND}_${SIZE}_val.avds" --out "models/${name}.pt" --schedule cyclic --epochs 1500 \
-  --cpu-budget-min "$BUDGET" --validate-every 5 --val-envs 200 --checkpoint-min 5 --threads 2 --seed 1 \
+  --cpu-budget-min "$BUDGET" --validate-every 5 --val-envs 200 --checkpoint-min 5 --threads "$THREADS" --seed 1 \
   --card-note "data: avin generate --kind $KIND --size $SIZE --seed 1 (5000/715/715 environments x 7 tasks). \
 Budget: $BUDGET CPU-minutes on 2 CPU cores (the same for VIN, HVIN and AVIN); the paper trained ~1500 epochs \
 on a GPU, so the cut is in epochs (see epochs_done); validation on 200 of the 715 validation environments."

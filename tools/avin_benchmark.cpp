@@ -75,6 +75,11 @@ int main(int argc, char **argv)
     app.add_flag("--per-instance", perInstance,
                  "also print the summary per problem instance (each environment of a generated set)");
     app.add_flag("-q,--quiet", quiet, "no per-run progress lines");
+    double focalBound = 0.0;
+    app.add_option("--focal-bound", focalBound,
+                   "instead of the benchmark: for every SE(2) problem, the expansions that any focal search with "
+                   "this bound and the dijkstra2d_turn anchor must make, whatever its guide, beside LatticeAStar's")
+        ->check(CLI::Range(1.0, 100.0));
     app.add_flag("-v,--verbose", verbose, "OMPL's informational messages outside the runs");
     CLI11_PARSE(app, argc, argv);
 
@@ -120,6 +125,13 @@ int main(int argc, char **argv)
 
         const auto t0 = std::chrono::steady_clock::now();
         const auto cfg = avin::planning::loadBenchmarkConfig(cfgPath, registry, options);
+        if (focalBound > 0.0)
+        {
+            std::cout << "focal search, bound " << focalBound
+                      << ": lower bound on expansions (must expand = max(#{n : g*(n) + h(n) < C*/bound}, path states - 1))\n"
+                      << avin::planning::formatFocalBounds(avin::planning::focalBounds(cfg, focalBound));
+            return 0;
+        }
         const auto report = avin::planning::runBenchmark(cfg, registry, options);
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 

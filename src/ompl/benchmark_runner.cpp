@@ -33,7 +33,10 @@
 #include "avin/ompl/footprint_motion_validator.h"
 #include "avin/ompl/footprint_problem.h"
 #include "avin/ompl/footprint_validity_checker.h"
+#include "avin/ompl/lattice_astar.h"
 #include "avin/ompl/plugin.h"
+#include "avin/search/focal_bound.h"
+#include "avin/search/se2_lattice.h"
 
 #ifndef AVIN_VERSION
 #define AVIN_VERSION "0.1.0"
@@ -899,6 +902,87 @@ namespace avin::planning
               << "  " << std::setw(7) << cell(s.validPercent, 1, "%") << "\n";
         o << "(medians; time over all runs, length over exact solutions; valid = exact solutions passing the "
              "independent re-check: FCL at <= 2 mm of wheel travel for se2, the exact cell walk for 2D)\n";
+        return o.str();
+    }
+
+    std::vector<FocalBoundRow> focalBounds(const BenchmarkConfig &cfg, double bound)
+    {
+        std::vector<FocalBoundRow> rows;
+        for (const auto &pc : cfg.problems)
+            for (auto &bp : buildProblems(pc, cfg.path))
+            {
+                if (!bp.world)
+                    continue;  // 2D problems: no lattice
+                auto astar = std::make_shared<LatticeAStar>(bp.setup->getSpaceInformation(), bp.world);
+                astar->setProblemDefinition(bp.setup->getProblemDefinition());
+                astar->setup();
+                FocalBoundRow row;
+                row.problem = pc.name;
+                row.index = bp.index;
+                row.bound = bound;
+                const ob::PlannerStatus status = astar->solve(ob::plannerNonTerminatingCondition());
+                const auto &lp = astar->getLatticePath();
+                if (status == ob::PlannerStatus::EXACT_SOLUTION && !lp.empty())
+                {
+                    const auto &env = *bp.world->lattice;
+                    const int start = env.stateId(lp.front().ix, lp.front().iy, lp.front().heading);
+                    const int goal = env.stateId(lp.back().ix, lp.back().iy, lp.back().heading);
+                    const search::SE2Heuristic h(env, lp.back().ix, lp.back().iy, lp.back().heading,
+                                                 search::SE2Heuristic::Kind::Dijkstra2DTurn);
+                    const auto b = search::focalExpansionBound(env, start, goal, h, bound);
+                    row.reachable = true;
+                    row.astarExpansions = astar->getExpansions();
+                    row.pathStates = b.optimalPathStates;
+                    row.mustExpand = b.mustExpand;
+                }
+                rows.push_back(row);
+            }
+        return rows;
+    }
+
+    std::string formatFocalBounds(const std::vector<FocalBoundRow> &rows)
+    {
+        std::ostringstream o;
+        o << std::left << std::setw(16) << "problem" << std::right << std::setw(14) << "A* expansions" << std::setw(13)
+          << "path states" << std::setw(15) << "must expand" << std::setw(20) << "must / A* (median)" << std::setw(16)
+          << "sets > 0.5 x A*" << "\n";
+        std::vector<std::string> order;
+        std::map<std::string, std::vector<const FocalBoundRow *>> byProblem;
+        for (const auto &r : rows)
+        {
+            if (!byProblem.count(r.problem))
+                order.push_back(r.problem);
+            byProblem[r.problem].push_back(&r);
+        }
+        auto median = [](std::vector<double> v) {
+            if (v.empty())
+                return std::numeric_limits<double>::quiet_NaN();
+            std::sort(v.begin(), v.end());
+            return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+        };
+        for (const auto &name : order)
+        {
+            std::vector<double> ex, ps, must, ratio;
+            std::size_t over = 0;
+            for (const auto *r : byProblem[name])
+            {
+                if (!r->reachable)
+                    continue;
+                ex.push_back(static_cast<double>(r->astarExpansions));
+                ps.push_back(static_cast<double>(r->pathStates));
+                // every state on the path but the goal is expanded too
+                const double lower = static_cast<double>(std::max(r->mustExpand, r->pathStates - 1));
+                must.push_back(lower);
+                ratio.push_back(r->astarExpansions > 0 ? lower / static_cast<double>(r->astarExpansions) : 1.0);
+                over += lower > 0.5 * static_cast<double>(r->astarExpansions);
+            }
+            const std::string label =
+                byProblem[name].size() > 1 ? name + " (" + std::to_string(byProblem[name].size()) + ")" : name;
+            o << std::left << std::setw(16) << label << std::right << std::fixed << std::setprecision(0) << std::setw(14)
+              << median(ex) << std::setw(13) << median(ps) << std::setw(15) << median(must) << std::setw(20)
+              << std::setprecision(3) << median(ratio) << std::setw(16)
+              << (std::to_string(over) + " of " + std::to_string(ex.size())) << "\n";
+        }
         return o.str();
     }
 }  // namespace avin::planning

@@ -9,6 +9,7 @@
 #include "avin/grid/generators.h"
 #include "avin/grid/random.h"
 #include "avin/search/astar.h"
+#include "avin/search/focal_bound.h"
 #include "avin/search/focal_search.h"
 #include "avin/search/grid2d.h"
 #include "avin/search/se2_lattice.h"
@@ -187,4 +188,68 @@ TEST(FocalSearch, StopCallbackAndBudget)
     EXPECT_FALSE(r.found);
     EXPECT_FALSE(r.exhausted);
     EXPECT_FALSE(r.stopped);
+}
+
+// focalExpansionBound: no focal search with bound w and this anchor expands fewer states, whatever
+// its guide (noise, the anchor itself, a guide that prefers states far from the goal, and one that
+// follows a known optimal path exactly); A* (w = 1) neither.
+TEST(FocalSearch, ExpansionLowerBoundHoldsForEveryGuide)
+{
+    const auto geom = std::make_shared<const SE2LatticeGeometry>(grid::Footprint::centauro(), 0.2);
+    int checked = 0, nontrivial = 0;
+    for (std::uint64_t seed = 1; seed <= 6; ++seed)
+    {
+        auto g = grid::generateRandomRectangles(20, grid::RandomRectanglesParams::se2World(20), seed);
+        g.setFrame(0.2, 0.0, 0.0);
+        const SE2LatticeEnvironment env(g, geom);
+        AStar<SE2LatticeEnvironment> astar(env);
+        FocalSearch<SE2LatticeEnvironment> focal(env);
+        grid::Rng rng(seed * 13);
+        for (int q = 0; q < 10; ++q)
+        {
+            const int s = static_cast<int>(rng.uniformInt(0, env.numStates()));
+            const int t = static_cast<int>(rng.uniformInt(0, env.numStates()));
+            if (!env.poseValid(env.cellX(s), env.cellY(s), env.heading(s)) ||
+                !env.poseValid(env.cellX(t), env.cellY(t), env.heading(t)))
+                continue;
+            const SE2Heuristic h(env, env.cellX(t), env.cellY(t), env.heading(t), SE2Heuristic::Kind::Dijkstra2DTurn);
+            const auto isGoal = [t](int x) { return x == t; };
+            for (const double w : {1.0, 1.05, 1.5})
+            {
+                const auto bound = focalExpansionBound(env, s, t, h, w);
+                const auto optimal = astar.solve(s, t, h);
+                ASSERT_EQ(bound.optimalCost == INFINITE_COST, !optimal.found);
+                if (!optimal.found)
+                    continue;
+                EXPECT_NEAR(bound.optimalCost, optimal.cost, 1e-9);
+                EXPECT_EQ(bound.optimalPathStates >= 1, true);
+                if (w == 1.0)
+                {
+                    EXPECT_GE(optimal.stats.expansions, bound.mustExpand);
+                }
+                // a guide that knows one optimal path: 0 on it, large elsewhere
+                std::vector<char> onPath(static_cast<std::size_t>(env.numStates()), 0);
+                for (const int x : optimal.path)
+                    onPath[static_cast<std::size_t>(x)] = 1;
+                const auto oracle = [&](int x) { return onPath[static_cast<std::size_t>(x)] ? h(x) : 1e6 + h(x); };
+                const auto far = [&](int x) { return -h(x); };
+                FocalOptions opt;
+                opt.bound = w;
+                for (int kind = 0; kind < 4; ++kind)
+                {
+                    const auto r = kind == 0   ? focal.solve(s, isGoal, h, noise, opt)
+                                   : kind == 1 ? focal.solve(s, isGoal, h, h, opt)
+                                   : kind == 2 ? focal.solve(s, isGoal, h, far, opt)
+                                               : focal.solve(s, isGoal, h, oracle, opt);
+                    ASSERT_TRUE(r.found);
+                    EXPECT_GE(r.stats.expansions, bound.mustExpand) << "seed " << seed << " w " << w << " guide " << kind;
+                    EXPECT_GE(r.stats.expansions + 1, r.path.size());
+                    ++checked;
+                }
+                nontrivial += bound.mustExpand > 1;
+            }
+        }
+    }
+    EXPECT_GT(checked, 60);
+    EXPECT_GT(nontrivial, 4);  // the bound is not vacuous on these queries
 }

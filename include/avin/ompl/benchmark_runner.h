@@ -113,6 +113,27 @@ namespace avin::planning
     /** The summary table (problem x planner: success %, median time, path length, expansions, valid %). */
     std::string formatSummary(const std::vector<PlannerRunSummary> &summary);
 
+    /** One SE(2) problem's lower bound on focal-search expansions (search/focal_bound.h), beside
+     *  LatticeAStar's expansions with the same anchor heuristic (dijkstra2d_turn). */
+    struct FocalBoundRow
+    {
+        std::string problem;       ///< the [problem] section's name
+        int index{-1};             ///< environment of a generated set (-1: none)
+        bool reachable{false};     ///< the lattice goal anchor is reachable
+        std::size_t astarExpansions{0};
+        std::size_t pathStates{0};  ///< on an optimal lattice path, both anchors included
+        std::size_t mustExpand{0};  ///< #{n : g*(n) + h(n) < C* / bound}
+        double bound{1.0};
+    };
+
+    /** For every SE(2) problem of @p cfg: runs LatticeAStar (its anchors define the lattice query)
+     *  and computes the expansions that every focal search with @p bound and the dijkstra2d_turn
+     *  anchor must make, whatever its guide. @throws avin::InputError for bad problems. */
+    std::vector<FocalBoundRow> focalBounds(const BenchmarkConfig &cfg, double bound);
+
+    /** The table of focalBounds(): per [problem] section, medians over its environments. */
+    std::string formatFocalBounds(const std::vector<FocalBoundRow> &rows);
+
     /** The library version written to logs ("0.1.0" unless AVIN_VERSION is defined). */
     const char *avinVersion();
 }  // namespace avin::planning
