@@ -65,10 +65,12 @@ TEST(OmplValueMapObjective, HeuristicsAndBITstar)
     pdef->setOptimizationObjective(objective);
     auto bit = std::make_shared<og::BITstar>(si);
     bit->setPruning(false);
+    // Return at the first solution (not at a time limit: the test must not depend on machine load);
+    // the time limit is only a safety net.
+    bit->setStopOnSolnImprovement(true);
     bit->setProblemDefinition(pdef);
     bit->setup();
-    // (BIT* optimises until the time limit; 1.5.2 hands the solution to the problem definition at the end)
-    const auto status = bit->solve(ob::timedPlannerTerminationCondition(1.5));
+    const auto status = bit->solve(ob::timedPlannerTerminationCondition(60.0));
     ASSERT_EQ(ob::PlannerStatus::StatusType(status), ob::PlannerStatus::EXACT_SOLUTION) << status.asString();
     const auto path = pdef->getSolutionPath()->as<og::PathGeometric>();
     for (std::size_t i = 1; i < path->getStateCount(); ++i)
