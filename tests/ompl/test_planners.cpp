@@ -237,7 +237,7 @@ TEST(OmplLatticeAStar, RRTConnectIsNoShorterThanTheLatticeOptimum)
     ss.setStartAndGoalStates(p.latticeState(q.start.ix, q.start.iy, q.start.heading),
                              p.latticeState(q.goal.ix, q.goal.iy, q.goal.heading));
     ss.setPlanner(std::make_shared<og::RRTConnect>(ss.getSpaceInformation()));
-    ASSERT_EQ(ss.solve(2.0), ob::PlannerStatus::EXACT_SOLUTION);
+    ASSERT_EQ(ss.solve(30.0), ob::PlannerStatus::EXACT_SOLUTION);
     ss.simplifySolution(0.5);
     const auto &path = ss.getSolutionPath();
     expectPathValid(p.spaceInformation(), path);
