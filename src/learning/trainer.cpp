@@ -431,6 +431,10 @@ namespace avin::learning
                 card["training"]["epochs_done"] = epoch;
                 card["training"]["cpu_seconds"] = sum.cpuSeconds;
                 card["training"]["wall_seconds"] = sum.wallSeconds;
+                // The budget and its note may change across resumes (a common budget for several
+                // networks): the card states the latest.
+                card["training"]["cpu_budget_s"] = o.cpuBudgetSeconds;
+                card["dataset"]["description"] = o.dataDescription;
                 writeFileAtomic(o.output + ".json", card.dump(2) + "\n");
             }
         }

@@ -263,12 +263,18 @@ namespace avin::planning
         const search::SE2Heuristic h(env, q.goal.ix, q.goal.iy, q.goal.heading, heuristic_);
         double fieldSeconds = 0.0;
 
-        // 1. The pure AVIN-SE2 policy from the start anchor.
+        // 1. The pure AVIN-SE2 policy from the start anchor, for at most twice the actions of a path
+        // as cheap as the admissible estimate (+16 for turns and detours; the paper's success limit is
+        // 2x the optimal actions): a policy that has not arrived by then is repaired, rather than
+        // spending the planner's time on network calls.
+        const double h0 = h(q.startId);
+        const int maxSteps = std::min(detail::defaultMaxSteps(env.width(), env.height()),
+                                      std::isfinite(h0) ? 2 * static_cast<int>(std::ceil(h0)) + 16 : 16);
         std::atomic<std::size_t> steps{0}, calls{0}, subgoalSteps{0};
         std::atomic<double> inference{0.0};
         const detail::RolloutTrace trace = detail::runLatticeRollout(
-            *model_, env, world_->grid, q.startId, q.goal.ix, q.goal.iy, q.goal.heading,
-            detail::defaultMaxSteps(env.width(), env.height()), true, q.options.stop,
+            *model_, env, world_->grid, q.startId, q.goal.ix, q.goal.iy, q.goal.heading, maxSteps, true,
+            q.options.stop,
             detail::RolloutCounters{&steps, &calls, &subgoalSteps, &inference}, fieldSeconds);
         rolloutSteps_ = steps;
         callsMade_ = calls;

@@ -19,6 +19,7 @@
 #include "avin/ompl/avin_guided_search.h"
 #include "avin/ompl/footprint_problem.h"
 #include "avin/ompl/lattice_astar.h"
+#include "lattice_poses.h"
 #include "tiny_model.h"
 
 using avin::planning::AVINGuidedSearch;
@@ -77,14 +78,8 @@ TEST(OmplAVINGuided, FocalBoundCompletenessAndValidPaths)
         for (int q = 0; q < 4; ++q)
         {
             avin::planning::LatticePose s{}, t{};
-            auto pick = [&](avin::planning::LatticePose &x) {
-                do
-                    x = {static_cast<int>(rng.uniformInt(0, 32)), static_cast<int>(rng.uniformInt(0, 32)),
-                         static_cast<int>(rng.uniformInt(0, 16))};
-                while (!env.poseValid(x.ix, x.iy, x.heading));
-            };
-            pick(s);
-            pick(t);
+            s = avin_test::randomValidPose(env, rng);
+            t = avin_test::randomValidPose(env, rng);
             og::SimpleSetup ref(p.spaceInformation());
             ref.setStartAndGoalStates(p.latticeState(s.ix, s.iy, s.heading), p.latticeState(t.ix, t.iy, t.heading));
             auto astar = std::make_shared<LatticeAStar>(ref.getSpaceInformation());
@@ -248,14 +243,8 @@ TEST(OmplAVINGuided, RepairIsCompleteWithValidPaths)
         for (int q = 0; q < 3; ++q)
         {
             avin::planning::LatticePose s{}, t{};
-            auto pick = [&](avin::planning::LatticePose &x) {
-                do
-                    x = {static_cast<int>(rng.uniformInt(0, 32)), static_cast<int>(rng.uniformInt(0, 32)),
-                         static_cast<int>(rng.uniformInt(0, 16))};
-                while (!env.poseValid(x.ix, x.iy, x.heading));
-            };
-            pick(s);
-            pick(t);
+            s = avin_test::randomValidPose(env, rng);
+            t = avin_test::randomValidPose(env, rng);
             og::SimpleSetup ref(p.spaceInformation());
             ref.setStartAndGoalStates(p.latticeState(s.ix, s.iy, s.heading), p.latticeState(t.ix, t.iy, t.heading));
             auto astar = std::make_shared<LatticeAStar>(ref.getSpaceInformation());

@@ -31,6 +31,7 @@
 #include "avin/ompl/grid2d_avin_rollout.h"
 #include "avin/ompl/grid2d_problem.h"
 #include "avin/search/grid2d.h"
+#include "lattice_poses.h"
 #include "tiny_model.h"
 
 using avin::planning::AVINRollout;
@@ -490,14 +491,8 @@ TEST(OmplAVINRollout, ContractValidPathsAndApproximateSolutions)
         for (int q = 0; q < 3; ++q)
         {
             avin::planning::LatticePose s{}, t{};
-            auto pick = [&](avin::planning::LatticePose &x) {
-                do
-                    x = {static_cast<int>(rng.uniformInt(0, 32)), static_cast<int>(rng.uniformInt(0, 32)),
-                         static_cast<int>(rng.uniformInt(0, 16))};
-                while (!env.poseValid(x.ix, x.iy, x.heading));
-            };
-            pick(s);
-            pick(t);
+            s = avin_test::randomValidPose(env, rng);
+            t = avin_test::randomValidPose(env, rng);
             og::SimpleSetup ss(p.spaceInformation());
             ss.setStartAndGoalStates(p.latticeState(s.ix, s.iy, s.heading), p.latticeState(t.ix, t.iy, t.heading));
             auto planner = rolloutSE2(ss.getSpaceInformation());

@@ -19,6 +19,7 @@
 #include "avin/ompl/footprint_problem.h"
 #include "avin/ompl/lattice_astar.h"
 #include "avin/search/astar.h"
+#include "lattice_poses.h"
 
 using avin::planning::FootprintProblem;
 using avin::planning::LatticeAStar;
@@ -54,17 +55,7 @@ namespace
                       avin::search::SE2Heuristic::Kind kind = avin::search::SE2Heuristic::Kind::Dijkstra2DTurn)
     {
         const auto &env = *p.world()->lattice;
-        auto pick = [&]
-        {
-            for (;;)
-            {
-                const LatticePose q{static_cast<int>(rng.uniformInt(0, env.width())),
-                                    static_cast<int>(rng.uniformInt(0, env.height())),
-                                    static_cast<int>(rng.uniformInt(0, env.numHeadings()))};
-                if (env.poseValid(q.ix, q.iy, q.heading))
-                    return q;
-            }
-        };
+        auto pick = [&] { return avin_test::randomValidPose(env, rng); };
         for (;;)
         {
             const LatticePose s = pick(), g = pick();

@@ -38,6 +38,23 @@ namespace
         return total;
     }
 
+    /** The 20 x 20 random SE(2) world of @p seed (the se2World generator parameters, 0.2 m cells). */
+    grid::OccupancyGrid se2World20(std::uint64_t seed)
+    {
+        auto g = grid::generateRandomRectangles(20, grid::RandomRectanglesParams::se2World(20), seed);
+        g.setFrame(0.2, 0.0, 0.0);
+        return g;
+    }
+
+    /** Two random lattice states; false when either pose is invalid (the caller skips the query). */
+    bool randomQuery(const SE2LatticeEnvironment &env, grid::Rng &rng, int &s, int &t)
+    {
+        s = static_cast<int>(rng.uniformInt(0, env.numStates()));
+        t = static_cast<int>(rng.uniformInt(0, env.numStates()));
+        return env.poseValid(env.cellX(s), env.cellY(s), env.heading(s)) &&
+               env.poseValid(env.cellX(t), env.cellY(t), env.heading(t));
+    }
+
     /** A deterministic pseudo-random value per state (a "bad" learned heuristic). */
     double noise(int s)
     {
@@ -127,18 +144,15 @@ TEST(FocalSearch, CostWithinBoundOnSE2Lattice)
     int solved = 0;
     for (std::uint64_t seed = 1; seed <= 8; ++seed)
     {
-        auto g = grid::generateRandomRectangles(20, grid::RandomRectanglesParams::se2World(20), seed);
-        g.setFrame(0.2, 0.0, 0.0);
+        const auto g = se2World20(seed);
         const SE2LatticeEnvironment env(g, geom);
         AStar<SE2LatticeEnvironment> astar(env);
         FocalSearch<SE2LatticeEnvironment> focal(env);
         grid::Rng rng(seed * 7);
         for (int q = 0; q < 24; ++q)
         {
-            const int s = static_cast<int>(rng.uniformInt(0, env.numStates()));
-            const int t = static_cast<int>(rng.uniformInt(0, env.numStates()));
-            if (!env.poseValid(env.cellX(s), env.cellY(s), env.heading(s)) ||
-                !env.poseValid(env.cellX(t), env.cellY(t), env.heading(t)))
+            int s = 0, t = 0;
+            if (!randomQuery(env, rng, s, t))
                 continue;
             const SE2Heuristic h(env, env.cellX(t), env.cellY(t), env.heading(t), SE2Heuristic::Kind::Dijkstra2DTurn);
             const auto optimal = astar.solve(s, t, h);
@@ -199,18 +213,15 @@ TEST(FocalSearch, ExpansionLowerBoundHoldsForEveryGuide)
     int checked = 0, nontrivial = 0;
     for (std::uint64_t seed = 1; seed <= 6; ++seed)
     {
-        auto g = grid::generateRandomRectangles(20, grid::RandomRectanglesParams::se2World(20), seed);
-        g.setFrame(0.2, 0.0, 0.0);
+        const auto g = se2World20(seed);
         const SE2LatticeEnvironment env(g, geom);
         AStar<SE2LatticeEnvironment> astar(env);
         FocalSearch<SE2LatticeEnvironment> focal(env);
         grid::Rng rng(seed * 13);
         for (int q = 0; q < 10; ++q)
         {
-            const int s = static_cast<int>(rng.uniformInt(0, env.numStates()));
-            const int t = static_cast<int>(rng.uniformInt(0, env.numStates()));
-            if (!env.poseValid(env.cellX(s), env.cellY(s), env.heading(s)) ||
-                !env.poseValid(env.cellX(t), env.cellY(t), env.heading(t)))
+            int s = 0, t = 0;
+            if (!randomQuery(env, rng, s, t))
                 continue;
             const SE2Heuristic h(env, env.cellX(t), env.cellY(t), env.heading(t), SE2Heuristic::Kind::Dijkstra2DTurn);
             const auto isGoal = [t](int x) { return x == t; };

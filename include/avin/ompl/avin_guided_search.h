@@ -30,8 +30,9 @@ namespace avin::planning
        - mode "weighted": weighted A* with f = g + bound x h_guide (h_guide as above). Complete, but
          the guide is not admissible, so there is no cost bound; reported for comparison.
        - mode "repair": rollout then repair. The pure AVIN-SE2 policy (`model` must be an AVIN-SE2
-         model; as AVINRollout with its defaults: subgoals on, 4 x (width + height) steps) runs
-         from the start; if it reaches the goal that is the solution (no search at all). Otherwise
+         model; as AVINRollout with subgoals on) runs from the start for at most 2 x h(start) + 16
+         actions (h in cells; the paper's success limit is twice the optimal actions); if it reaches
+         the goal that is the solution (no search at all). Otherwise
          a focal search (bound, classical guide) runs from the visited pose with the least
          admissible cost-to-go to the goal, and the solution is the rollout up to that pose plus
          the searched rest; if the goal is unreachable from there, the search is rerun from the
