@@ -19,6 +19,12 @@ namespace avin::planning
 {
     namespace ob = ompl::base;
 
+    namespace
+    {
+        /** Mode repair: actions without getting closer after which the rollout hands over. */
+        constexpr int REPAIR_STALL_STEPS = 16;
+    }  // namespace
+
     AVINGuidedSearch::AVINGuidedSearch(const ob::SpaceInformationPtr &si, FootprintWorldPtr world)
       : LatticeAStar(si, std::move(world))
     {
@@ -272,10 +278,13 @@ namespace avin::planning
                                       std::isfinite(h0) ? 2 * static_cast<int>(std::ceil(h0)) + 16 : 16);
         std::atomic<std::size_t> steps{0}, calls{0}, subgoalSteps{0};
         std::atomic<double> inference{0.0};
+        // It also stops when 16 actions in a row bring it no closer (admissible estimate), and the
+        // search takes over from its nearest pose.
+        const auto progress = [&env, &h](const data::Pose &p) { return h(env.stateId(p.x, p.y, p.h)); };
         const detail::RolloutTrace trace = detail::runLatticeRollout(
             *model_, env, world_->grid, q.startId, q.goal.ix, q.goal.iy, q.goal.heading, maxSteps, true,
-            q.options.stop,
-            detail::RolloutCounters{&steps, &calls, &subgoalSteps, &inference}, fieldSeconds);
+            q.options.stop, detail::RolloutCounters{&steps, &calls, &subgoalSteps, &inference}, fieldSeconds,
+            progress, REPAIR_STALL_STEPS);
         rolloutSteps_ = steps;
         callsMade_ = calls;
         inferenceTime_ = inference;

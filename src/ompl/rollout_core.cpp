@@ -28,6 +28,8 @@ namespace avin::planning::detail
                 return "step_limit";
             case RolloutStop::Oscillation:
                 return "oscillation";
+            case RolloutStop::Stalled:
+                return "stalled";
             case RolloutStop::Terminated:
                 return "terminated";
         }
@@ -97,6 +99,9 @@ namespace avin::planning::detail
         window.resize(S, 1);
         std::vector<int> actions;
         int steps = 0;
+        const bool watchProgress = q.progress && q.stallSteps > 0;
+        double bestProgress = watchProgress ? q.progress(q.start) : 0.0;
+        int sinceBest = 0;
         while (true)
         {
             const data::Pose cur = trace.poses.back();
@@ -161,6 +166,20 @@ namespace avin::planning::detail
                 trace.stop = RolloutStop::Oscillation;
                 break;
             }
+            if (watchProgress)
+            {
+                const double p = q.progress(next);
+                if (p < bestProgress)
+                {
+                    bestProgress = p;
+                    sinceBest = 0;
+                }
+                else if (++sinceBest >= q.stallSteps)
+                {
+                    trace.stop = RolloutStop::Stalled;
+                    break;
+                }
+            }
         }
         return trace;
     }
@@ -211,7 +230,8 @@ namespace avin::planning::detail
     RolloutTrace runLatticeRollout(const learning::Model &model, const search::SE2LatticeEnvironment &env,
                                    const grid::OccupancyGrid &windowMap, int startId, int goalX, int goalY,
                                    int goalHeading, int maxSteps, bool subgoals, std::function<bool()> stop,
-                                   const RolloutCounters &counters, double &fieldSeconds)
+                                   const RolloutCounters &counters, double &fieldSeconds,
+                                   std::function<double(const data::Pose &)> progress, int stallSteps)
     {
         // One 2D cost-to-go field per query (the subgoals'), over the any-heading-free cells.
         const auto t0 = std::chrono::steady_clock::now();
@@ -243,6 +263,8 @@ namespace avin::planning::detail
         };
         rq.motionValid = [&env](const data::Pose &p, int a) { return env.motionValid(p.x, p.y, p.h, a); };
         rq.stop = std::move(stop);
+        rq.progress = std::move(progress);
+        rq.stallSteps = stallSteps;
         return runRollout(model, rq, counters);
     }
 }  // namespace avin::planning::detail

@@ -33,9 +33,10 @@ namespace avin::planning::detail
         Collision,    ///< the policy chose a move whose grid/lattice motion is invalid (not applied)
         StepLimit,    ///< maxSteps actions without reaching the goal
         Oscillation,  ///< a pose was revisited: the deterministic policy would cycle forever
+        Stalled,      ///< RolloutQuery::progress did not improve for stallSteps actions
         Terminated    ///< the planner termination condition became true after a network call
     };
-    /** "none", "goal", "collision", "step_limit", "oscillation", "terminated". */
+    /** "none", "goal", "collision", "step_limit", "oscillation", "stalled", "terminated". */
     const char *rolloutStopName(RolloutStop stop);
 
     /** Where the rollout publishes its live counters (the planners' progress properties). */
@@ -68,6 +69,11 @@ namespace avin::planning::detail
         std::function<bool(const data::Pose &, int action)> motionValid;
         /** Polled after every network call; true ends the rollout (RolloutStop::Terminated). */
         std::function<bool()> stop;
+        /** Optional: an estimate of a pose's cost-to-go. With stallSteps > 0 the rollout stops
+         *  (RolloutStop::Stalled) once the least estimate seen has not decreased for stallSteps
+         *  actions in a row (a policy that wanders without getting closer). */
+        std::function<double(const data::Pose &)> progress;
+        int stallSteps{0};
     };
 
     /** What one rollout did. */
@@ -106,7 +112,8 @@ namespace avin::planning::detail
     RolloutTrace runLatticeRollout(const learning::Model &model, const search::SE2LatticeEnvironment &env,
                                    const grid::OccupancyGrid &windowMap, int startId, int goalX, int goalY,
                                    int goalHeading, int maxSteps, bool subgoals, std::function<bool()> stop,
-                                   const RolloutCounters &counters, double &fieldSeconds);
+                                   const RolloutCounters &counters, double &fieldSeconds,
+                                   std::function<double(const data::Pose &)> progress = {}, int stallSteps = 0);
 
     /** Loads a model file for a rollout planner and checks its kind: @p se2 needs an AVIN-SE2
      *  network, otherwise a 2D one (AVIN-2D, VIN, HVIN). @throws std::runtime_error with a message

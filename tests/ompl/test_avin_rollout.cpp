@@ -94,6 +94,38 @@ namespace
     }
 }  // namespace
 
+// The stall rule: a rollout whose progress estimate never improves stops after stallSteps
+// actions; one that always improves is not stopped by it.
+TEST(OmplRolloutCore, StallRuleStopsARolloutThatGetsNoCloser)
+{
+    FootprintProblem p(avin::grid::OccupancyGrid(40, 40, 0.2), avin::grid::Footprint::centauro());
+    const auto &env = *p.world()->lattice;
+    const auto model = learning::Model::load(avin_test::tinyModel().se2Model);
+    const int start = env.stateId(20, 20, 0);
+    double fieldSeconds = 0.0;
+    auto run = [&](std::function<double(const data::Pose &)> progress, int stallSteps) {
+        return avin::planning::detail::runLatticeRollout(model, env, p.world()->grid, start, 35, 35, 4, 200, true, {},
+                                                         {}, fieldSeconds, std::move(progress), stallSteps);
+    };
+    using avin::planning::detail::RolloutStop;
+    const auto flat = run([](const data::Pose &) { return 1.0; }, 3);
+    if (flat.stop == RolloutStop::Stalled)
+    {
+        EXPECT_EQ(flat.actions.size(), 3u);
+    }
+    else
+    {
+        // the untrained policy may collide or cycle before the third action
+        EXPECT_LT(flat.actions.size(), 3u) << avin::planning::detail::rolloutStopName(flat.stop);
+    }
+    int calls = 0;
+    const auto improving = run([&calls](const data::Pose &) { return -static_cast<double>(++calls); }, 1);
+    EXPECT_NE(improving.stop, RolloutStop::Stalled);
+    const auto off = run([](const data::Pose &) { return 1.0; }, 0);  // stallSteps 0: the rule is off
+    EXPECT_NE(off.stop, RolloutStop::Stalled);
+    EXPECT_STREQ(avin::planning::detail::rolloutStopName(RolloutStop::Stalled), "stalled");
+}
+
 TEST(OmplRolloutCore, SubgoalIsTheWindowCellWithTheLeastCostToGo)
 {
     // A wall between the robot and a far goal with a gap at the top: the Euclidean-nearest window

@@ -31,8 +31,9 @@ namespace avin::planning
          the guide is not admissible, so there is no cost bound; reported for comparison.
        - mode "repair": rollout then repair. The pure AVIN-SE2 policy (`model` must be an AVIN-SE2
          model; as AVINRollout with subgoals on) runs from the start for at most 2 x h(start) + 16
-         actions (h in cells; the paper's success limit is twice the optimal actions); if it reaches
-         the goal that is the solution (no search at all). Otherwise
+         actions (h in cells; the paper's success limit is twice the optimal actions) and while 16
+         actions in a row still bring it closer by h; if it reaches the goal that is the solution
+         (no search at all). Otherwise
          a focal search (bound, classical guide) runs from the visited pose with the least
          admissible cost-to-go to the goal, and the solution is the rollout up to that pose plus
          the searched rest; if the goal is unreachable from there, the search is rerun from the
