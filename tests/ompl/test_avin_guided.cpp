@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <vector>
 #include <set>
 #include <tuple>
 
@@ -17,9 +19,11 @@
 #include "avin/learning/model.h"
 #include "avin/learning/value_map.h"
 #include "avin/ompl/avin_guided_search.h"
+#include "avin/ompl/avin_rollout.h"
 #include "avin/ompl/footprint_problem.h"
 #include "avin/ompl/lattice_astar.h"
 #include "lattice_poses.h"
+#include "throwing_checker.h"
 #include "tiny_model.h"
 
 using avin::planning::AVINGuidedSearch;
@@ -338,4 +342,98 @@ TEST(OmplAVINGuided, RepairUnreachableGoalTerminationAndBadModels)
     EXPECT_EQ(solveWith(tiny().model), ob::PlannerStatus::CRASH);
     EXPECT_EQ(solveWith("/nonexistent/model.pt"), ob::PlannerStatus::CRASH);
     EXPECT_EQ(solveWith(tiny().se2Model), ob::PlannerStatus::EXACT_SOLUTION);
+}
+
+// The Planner contract, for every SE(2) lattice planner of the library in each of its modes:
+// invalid start/goal -> INVALID_START/INVALID_GOAL, exceptions inside solve() -> CRASH, a
+// termination condition that turns true after N checks stops it, clear() resets per-query state
+// (the same query gives the same answer).
+TEST(OmplLatticePlanners, EveryPlannerKeepsTheContract)
+{
+    struct Variant
+    {
+        std::string name;
+        std::function<ob::PlannerPtr(const ob::SpaceInformationPtr &, const avin::planning::FootprintWorldPtr &)> make;
+    };
+    auto guidedWith = [](std::string mode, std::string guide, std::string model) {
+        return [mode, guide, model](const ob::SpaceInformationPtr &si, const avin::planning::FootprintWorldPtr &w) {
+            auto g = std::make_shared<AVINGuidedSearch>(si, w);
+            EXPECT_TRUE(g->params().setParam("mode", mode));
+            EXPECT_TRUE(g->params().setParam("guide", guide));
+            if (!model.empty())
+                EXPECT_TRUE(g->params().setParam("model", model));
+            return ob::PlannerPtr(g);
+        };
+    };
+    const std::vector<Variant> variants = {
+        {"LatticeAStar",
+         [](const ob::SpaceInformationPtr &si, const avin::planning::FootprintWorldPtr &w) {
+             return ob::PlannerPtr(std::make_shared<LatticeAStar>(si, w));
+         }},
+        {"focal/avin", guidedWith("focal", "avin", tiny().model)},
+        {"focal/classical", guidedWith("focal", "classical", "")},
+        {"weighted/avin", guidedWith("weighted", "avin", tiny().model)},
+        {"repair", guidedWith("repair", "classical", tiny().se2Model)},
+        {"AVINRollout",
+         [](const ob::SpaceInformationPtr &si, const avin::planning::FootprintWorldPtr &w) {
+             auto r = std::make_shared<avin::planning::AVINRollout>(si, w);
+             EXPECT_TRUE(r->params().setParam("model", tiny().se2Model));
+             return ob::PlannerPtr(r);
+         }},
+    };
+    avin::grid::OccupancyGrid g(40, 40, 0.2);
+    g.set(10, 12, true);
+    FootprintProblem p(g, avin::grid::Footprint::centauro());
+    const auto good = p.latticeState(20, 20, 0), far = p.latticeState(34, 30, 4);
+    const auto blocked = p.latticeState(8, 10, 0);  // a wheel on cell (10, 12)
+    ASSERT_FALSE(p.spaceInformation()->isValid(blocked.get()));
+    for (const auto &v : variants)
+    {
+        SCOPED_TRACE(v.name);
+        auto solveOnce = [&](const ob::ScopedState<ob::SE2StateSpace> &s, const ob::ScopedState<ob::SE2StateSpace> &t,
+                             const ob::PlannerTerminationCondition &ptc) {
+            og::SimpleSetup ss(p.spaceInformation());
+            ss.setStartAndGoalStates(s, t);
+            ss.setPlanner(v.make(ss.getSpaceInformation(), p.world()));
+            ss.setup();
+            return ob::PlannerStatus::StatusType(ss.getPlanner()->solve(ptc));
+        };
+        const auto plenty = ob::timedPlannerTerminationCondition(60.0);
+        EXPECT_EQ(solveOnce(blocked, good, plenty), ob::PlannerStatus::INVALID_START);
+        EXPECT_EQ(solveOnce(good, blocked, plenty), ob::PlannerStatus::INVALID_GOAL);
+        EXPECT_EQ(solveOnce(p.state(-5.0, 3.0, 0.0), good, plenty), ob::PlannerStatus::INVALID_START);
+        // terminated at once: nothing exact (the first check comes before any search or network call)
+        const auto st = solveOnce(good, far, ob::plannerAlwaysTerminatingCondition());
+        EXPECT_TRUE(st == ob::PlannerStatus::TIMEOUT || st == ob::PlannerStatus::APPROXIMATE_SOLUTION) << st;
+        // exceptions inside solve(): a validity checker that throws after a few calls
+        for (int after : {0, 3})
+        {
+            auto si = std::make_shared<ob::SpaceInformation>(p.stateSpace());
+            si->setStateValidityChecker(std::make_shared<avin_test::ThrowingChecker>(si, after));
+            si->setup();
+            auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+            pdef->setStartAndGoalStates(p.state(4.05, 4.07, 0.1), far);
+            auto planner = v.make(si, p.world());
+            planner->setProblemDefinition(pdef);
+            planner->setup();
+            EXPECT_EQ(ob::PlannerStatus::StatusType(planner->solve(plenty)), ob::PlannerStatus::CRASH) << after;
+        }
+        // clear(): the same query twice gives the same path
+        og::SimpleSetup ss(p.spaceInformation());
+        ss.setStartAndGoalStates(good, far);
+        ss.setPlanner(v.make(ss.getSpaceInformation(), p.world()));
+        const auto first = ob::PlannerStatus::StatusType(ss.solve(60.0));
+        ASSERT_TRUE(first == ob::PlannerStatus::EXACT_SOLUTION || first == ob::PlannerStatus::APPROXIMATE_SOLUTION);
+        const auto states = ss.getSolutionPath().getStateCount();
+        const double length = ss.getSolutionPath().length();
+        ss.getPlanner()->clear();
+        ss.getProblemDefinition()->clearSolutionPaths();
+        EXPECT_EQ(ob::PlannerStatus::StatusType(ss.solve(60.0)), first);
+        EXPECT_EQ(ss.getSolutionPath().getStateCount(), states);
+        EXPECT_DOUBLE_EQ(ss.getSolutionPath().length(), length);
+        if (v.name != "AVINRollout")
+        {
+            EXPECT_EQ(first, ob::PlannerStatus::EXACT_SOLUTION);  // complete planners
+        }
+    }
 }

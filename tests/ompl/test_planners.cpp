@@ -20,6 +20,7 @@
 #include "avin/ompl/lattice_astar.h"
 #include "avin/search/astar.h"
 #include "lattice_poses.h"
+#include "throwing_checker.h"
 
 using avin::planning::FootprintProblem;
 using avin::planning::LatticeAStar;
@@ -80,23 +81,6 @@ namespace
         EXPECT_TRUE(path.check());
     }
 
-    /** A validity checker that throws after @p after calls. */
-    class ThrowingChecker : public ob::StateValidityChecker
-    {
-    public:
-        ThrowingChecker(const ob::SpaceInformationPtr &si, int after) : ob::StateValidityChecker(si), left_(after)
-        {
-        }
-        bool isValid(const ob::State *) const override
-        {
-            if (left_.fetch_sub(1) <= 0)
-                throw std::runtime_error("validity checker failure (test)");
-            return true;
-        }
-
-    private:
-        mutable std::atomic<int> left_;
-    };
 }  // namespace
 
 TEST(OmplLatticeAStar, CostEqualsSearchAStarAndPathsPassFcl)
@@ -320,7 +304,7 @@ TEST(OmplLatticeAStar, ExceptionsBecomeCrash)
     {
         // A SpaceInformation whose validity checker throws (after a few calls); the world is given.
         auto si = std::make_shared<ob::SpaceInformation>(p.stateSpace());
-        si->setStateValidityChecker(std::make_shared<ThrowingChecker>(si, after));
+        si->setStateValidityChecker(std::make_shared<avin_test::ThrowingChecker>(si, after));
         si->setup();
         auto pdef = std::make_shared<ob::ProblemDefinition>(si);
         // Off the lattice: joining the start to the lattice calls the checker a few more times.
