@@ -1,6 +1,7 @@
 // avin train / avin eval: the learning layer's tools (built only with LibTorch).
 #ifdef AVIN_HAVE_LEARNING
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -77,6 +78,7 @@ namespace avin::cli
             std::string dataset, map, scen, json;
             learning::EvalOptions e;
             int maxTasks = 0;
+            bool record = false;
         };
         auto o = std::make_shared<Opts>();
         auto *cmd = app.add_subcommand("eval", "Evaluate models: accuracy, success, path difference, memory, planning time");
@@ -89,6 +91,8 @@ namespace avin::cli
         cmd->add_option("--timed", o->e.timedTasks, "paths rolled out one by one for the timing")->capture_default_str();
         cmd->add_option("--threads", o->e.threads, "intra-op threads")->capture_default_str();
         cmd->add_option("--json", o->json, "write the metrics as JSON");
+        cmd->add_flag("--record", o->record,
+                      "also write the metrics into each model's card (<model>.json, section \"test\")");
         cmd->callback([o]() {
             data::Dataset ds;
             std::string source;
@@ -116,7 +120,7 @@ namespace avin::cli
                             (learning::archName(model.config().arch) + " " + std::to_string(model.config().mapSize)).c_str(),
                             m.tasks, 100 * m.accuracy, 100 * m.success, 100 * m.pathDifference, 100 * m.pathDifferenceSum,
                             m.meanPlanningMs, m.peakRssMiB);
-                out["models"].push_back({{"model", path},
+                nlohmann::json metrics = {{"model", path},
                                          {"arch", learning::archName(model.config().arch)},
                                          {"map_size", model.config().mapSize},
                                          {"tasks", m.tasks},
@@ -132,7 +136,28 @@ namespace avin::cli
                                           {{"success", m.outcomes[0]},
                                            {"collision", m.outcomes[1]},
                                            {"step_limit", m.outcomes[2]},
-                                           {"oscillation", m.outcomes[3]}}}});
+                                           {"oscillation", m.outcomes[3]}}}};
+                out["models"].push_back(metrics);
+                if (o->record)
+                {
+                    // The card's "test" section: what this evaluation measured, on which data.
+                    const std::string cardPath = path + ".json";
+                    std::ifstream in(cardPath);
+                    if (!in)
+                        throw InputError(cardPath, "", "no model card to record the test metrics in");
+                    nlohmann::json card = nlohmann::json::parse(in, nullptr, false);
+                    if (card.is_discarded() || !card.is_object())
+                        throw InputError(cardPath, "", "not a JSON model card");
+                    metrics.erase("model");
+                    metrics["data"] = source;
+                    metrics["data_kind"] = data::kindName(ds.kind);
+                    metrics["data_seed"] = ds.seed;
+                    metrics["environments"] = o->e.maxEnvironments > 0
+                                                  ? std::min<std::size_t>(ds.environments.size(), o->e.maxEnvironments)
+                                                  : ds.environments.size();
+                    card["test"] = metrics;
+                    writeFileAtomic(cardPath, card.dump(2) + "\n");
+                }
             }
             if (!o->json.empty())
                 writeFileAtomic(o->json, out.dump(2) + "\n");
