@@ -62,6 +62,29 @@ namespace
         return p;
     }
 
+    /** A random query between valid lattice poses and LatticeAStar's answer to it. */
+    struct Reference
+    {
+        avin::planning::LatticePose start, goal;
+        ob::PlannerStatus::StatusType status;
+        double cost;  ///< LatticeAStar's lattice cost [m] (NaN without a solution)
+    };
+    Reference referenceQuery(const FootprintProblem &p, avin::grid::Rng &rng)
+    {
+        const auto &env = *p.world()->lattice;
+        Reference r;
+        r.start = avin_test::randomValidPose(env, rng);
+        r.goal = avin_test::randomValidPose(env, rng);
+        og::SimpleSetup ref(p.spaceInformation());
+        ref.setStartAndGoalStates(p.latticeState(r.start.ix, r.start.iy, r.start.heading),
+                                  p.latticeState(r.goal.ix, r.goal.iy, r.goal.heading));
+        auto astar = std::make_shared<LatticeAStar>(ref.getSpaceInformation());
+        ref.setPlanner(astar);
+        r.status = ref.solve(10.0);
+        r.cost = astar->getLatticeCost();
+        return r;
+    }
+
     void expectValid(const ob::SpaceInformationPtr &si, const og::PathGeometric &path)
     {
         for (std::size_t i = 0; i < path.getStateCount(); ++i)
@@ -81,14 +104,9 @@ TEST(OmplAVINGuided, FocalBoundCompletenessAndValidPaths)
         const auto &env = *p.world()->lattice;
         for (int q = 0; q < 4; ++q)
         {
-            avin::planning::LatticePose s{}, t{};
-            s = avin_test::randomValidPose(env, rng);
-            t = avin_test::randomValidPose(env, rng);
-            og::SimpleSetup ref(p.spaceInformation());
-            ref.setStartAndGoalStates(p.latticeState(s.ix, s.iy, s.heading), p.latticeState(t.ix, t.iy, t.heading));
-            auto astar = std::make_shared<LatticeAStar>(ref.getSpaceInformation());
-            ref.setPlanner(astar);
-            const ob::PlannerStatus::StatusType refStatus = ref.solve(10.0);
+            const Reference r = referenceQuery(p, rng);
+            const auto &s = r.start, &t = r.goal;
+            const auto refStatus = r.status;
             for (const std::string guide : {"avin", "classical"})
                 for (const double w : {1.0, 1.05, 1.5})
                 {
@@ -100,8 +118,8 @@ TEST(OmplAVINGuided, FocalBoundCompletenessAndValidPaths)
                     ASSERT_EQ(status, refStatus) << guide << " w " << w << " seed " << seed;
                     if (status != ob::PlannerStatus::EXACT_SOLUTION)
                         continue;
-                    EXPECT_LE(planner->getLatticeCost(), w * astar->getLatticeCost() + 1e-9) << guide << " w " << w;
-                    EXPECT_GE(planner->getLatticeCost(), astar->getLatticeCost() - 1e-9);
+                    EXPECT_LE(planner->getLatticeCost(), w * r.cost + 1e-9) << guide << " w " << w;
+                    EXPECT_GE(planner->getLatticeCost(), r.cost - 1e-9);
                     expectValid(p.spaceInformation(), ss.getSolutionPath());
                     if (guide == "avin")
                     {
@@ -246,14 +264,9 @@ TEST(OmplAVINGuided, RepairIsCompleteWithValidPaths)
         const auto &env = *p.world()->lattice;
         for (int q = 0; q < 3; ++q)
         {
-            avin::planning::LatticePose s{}, t{};
-            s = avin_test::randomValidPose(env, rng);
-            t = avin_test::randomValidPose(env, rng);
-            og::SimpleSetup ref(p.spaceInformation());
-            ref.setStartAndGoalStates(p.latticeState(s.ix, s.iy, s.heading), p.latticeState(t.ix, t.iy, t.heading));
-            auto astar = std::make_shared<LatticeAStar>(ref.getSpaceInformation());
-            ref.setPlanner(astar);
-            const ob::PlannerStatus::StatusType refStatus = ref.solve(10.0);
+            const Reference r = referenceQuery(p, rng);
+            const auto &s = r.start, &t = r.goal;
+            const auto refStatus = r.status;
 
             og::SimpleSetup ss(p.spaceInformation());
             ss.setStartAndGoalStates(p.latticeState(s.ix, s.iy, s.heading), p.latticeState(t.ix, t.iy, t.heading));
@@ -266,7 +279,7 @@ TEST(OmplAVINGuided, RepairIsCompleteWithValidPaths)
             if (status != ob::PlannerStatus::EXACT_SOLUTION)
                 continue;
             ++exact;
-            EXPECT_GE(planner->getLatticeCost(), astar->getLatticeCost() - 1e-9);
+            EXPECT_GE(planner->getLatticeCost(), r.cost - 1e-9);
             expectValid(p.spaceInformation(), ss.getSolutionPath());
             // the lattice path is a chain of lattice motions without a repeated pose
             const auto &lp = planner->getLatticePath();
