@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -28,10 +29,12 @@
 #include "avin/learning/model.h"
 #include "avin/ompl/avin_rollout.h"
 #include "avin/ompl/footprint_problem.h"
+#include "avin/ompl/grid2d_astar.h"
 #include "avin/ompl/grid2d_avin_rollout.h"
 #include "avin/ompl/grid2d_problem.h"
 #include "avin/search/grid2d.h"
 #include "lattice_poses.h"
+#include "throwing_checker.h"
 #include "tiny_model.h"
 
 using avin::planning::AVINRollout;
@@ -697,4 +700,65 @@ TEST(OmplAVINRollout, ExactGoalWhenStartIsGoalAndBadSetups)
     EXPECT_TRUE(props.count("steps INTEGER"));
     EXPECT_TRUE(props.count("network calls INTEGER"));
     EXPECT_TRUE(props.count("inference time REAL"));
+}
+
+// The Planner contract for the 2D grid planners (Grid2DAStar, Grid2DAVINRollout): invalid start/goal,
+// CRASH on exceptions inside solve(), an already-true termination condition, clear().
+TEST(OmplGrid2DPlanners, EveryPlannerKeepsTheContract)
+{
+    avin::grid::OccupancyGrid g(32, 32, 0.5);
+    g.set(10, 10, true);
+    Grid2DProblem p(g);
+    using Make = std::function<ob::PlannerPtr(const ob::SpaceInformationPtr &)>;
+    const std::vector<std::pair<std::string, Make>> variants = {
+        {"Grid2DAStar", [&](const ob::SpaceInformationPtr &si) { return ob::PlannerPtr(std::make_shared<avin::planning::Grid2DAStar>(si, p.grid())); }},
+        {"Grid2DAVINRollout",
+         [&](const ob::SpaceInformationPtr &si) {
+             auto r = std::make_shared<Grid2DAVINRollout>(si, p.grid());
+             EXPECT_TRUE(r->params().setParam("model", model2D()));
+             return ob::PlannerPtr(r);
+         }},
+    };
+    for (const auto &[name, make] : variants)
+    {
+        SCOPED_TRACE(name);
+        auto solveOnce = [&](int x0, int y0, int x1, int y1, const ob::PlannerTerminationCondition &ptc) {
+            og::SimpleSetup ss(p.spaceInformation());
+            ss.setStartAndGoalStates(p.cellState(x0, y0), p.cellState(x1, y1));
+            ss.setPlanner(make(ss.getSpaceInformation()));
+            ss.setup();
+            return ob::PlannerStatus::StatusType(ss.getPlanner()->solve(ptc));
+        };
+        const auto plenty = ob::timedPlannerTerminationCondition(60.0);
+        EXPECT_EQ(solveOnce(10, 10, 20, 20, plenty), ob::PlannerStatus::INVALID_START);
+        EXPECT_EQ(solveOnce(5, 5, 10, 10, plenty), ob::PlannerStatus::INVALID_GOAL);
+        const auto st = solveOnce(5, 5, 20, 20, ob::plannerAlwaysTerminatingCondition());
+        EXPECT_TRUE(st == ob::PlannerStatus::TIMEOUT || st == ob::PlannerStatus::APPROXIMATE_SOLUTION) << st;
+        // (the grid planners check motions on the grid; the checker sees the start and the goal)
+        for (int after : {0, 1})
+        {
+            auto si = std::make_shared<ob::SpaceInformation>(p.spaceInformation()->getStateSpace());
+            si->setStateValidityChecker(std::make_shared<avin_test::ThrowingChecker>(si, after));
+            si->setup();
+            auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+            ob::ScopedState<> s(si->getStateSpace()), t(si->getStateSpace());
+            s = p.cellState(5, 5).reals();
+            t = p.cellState(20, 20).reals();
+            pdef->setStartAndGoalStates(s, t);
+            auto planner = make(si);
+            planner->setProblemDefinition(pdef);
+            planner->setup();
+            EXPECT_EQ(ob::PlannerStatus::StatusType(planner->solve(plenty)), ob::PlannerStatus::CRASH) << after;
+        }
+        og::SimpleSetup ss(p.spaceInformation());
+        ss.setStartAndGoalStates(p.cellState(5, 5), p.cellState(20, 20));
+        ss.setPlanner(make(ss.getSpaceInformation()));
+        const auto first = ob::PlannerStatus::StatusType(ss.solve(60.0));
+        ASSERT_TRUE(first == ob::PlannerStatus::EXACT_SOLUTION || first == ob::PlannerStatus::APPROXIMATE_SOLUTION);
+        const auto states = ss.getSolutionPath().getStateCount();
+        ss.getPlanner()->clear();
+        ss.getProblemDefinition()->clearSolutionPaths();
+        EXPECT_EQ(ob::PlannerStatus::StatusType(ss.solve(60.0)), first);
+        EXPECT_EQ(ss.getSolutionPath().getStateCount(), states);
+    }
 }
