@@ -16,42 +16,12 @@ namespace avin::planning
     namespace ob = ompl::base;
 
     AVINRollout::AVINRollout(const ob::SpaceInformationPtr &si, FootprintWorldPtr world)
-      : LatticeAStar(si, std::move(world))
+      : RolloutPlanner<LatticeAStar>(si, std::move(world), "AVINRollout", true)
     {
-        setName("AVINRollout");
-        specs_.optimizingPaths = false;  // a reactive policy: no cost guarantee
-        // The lattice search's parameters do not apply to a rollout.
-        params().remove("heuristic");
-        params().remove("weight");
-        declareParam<std::string>("model", this, &AVINRollout::setModel, &AVINRollout::getModel);
-        declareParam<int>("max_steps", this, &AVINRollout::setMaxSteps, &AVINRollout::getMaxSteps, "0:1:100000");
-        declareParam<bool>("subgoals", this, &AVINRollout::setSubgoals, &AVINRollout::getSubgoals, "0,1");
-        declareParam<int>("inference_threads", this, &AVINRollout::setInferenceThreads,
-                          &AVINRollout::getInferenceThreads, "1:1:64");
-        addPlannerProgressProperty("steps INTEGER", [this] { return std::to_string(getSteps()); });
-        addPlannerProgressProperty("network calls INTEGER", [this] { return std::to_string(getNetworkCallsMade()); });
-        addPlannerProgressProperty("inference time REAL", [this] { return ompl::toString(getInferenceTime()); });
+        params().remove("heuristic");  // the lattice search's heuristic does not apply to a rollout
     }
 
     AVINRollout::~AVINRollout() = default;
-
-    void AVINRollout::setModel(const std::string &path)
-    {
-        modelPath_ = path;
-        setup_ = false;
-    }
-
-    void AVINRollout::setMaxSteps(int steps)
-    {
-        detail::checkMaxSteps(getName(), steps);
-        maxSteps_ = steps;
-    }
-
-    void AVINRollout::setInferenceThreads(int threads)
-    {
-        detail::checkInferenceThreads(getName(), threads);
-        inferenceThreads_ = threads;
-    }
 
     void AVINRollout::setup()
     {
@@ -61,12 +31,7 @@ namespace avin::planning
         // Not thrown from here (Benchmark calls setup() outside its try block): solve() reports CRASH.
         try
         {
-            if (!model_ || loadedModelPath_ != modelPath_)
-            {
-                model_.reset();
-                model_ = detail::loadRolloutModel(getName(), modelPath_, true);
-                loadedModelPath_ = modelPath_;
-            }
+            loadModel();
             const learning::NetworkConfig &c = model_->config();
             const int nh = world_->lattice->numHeadings();
             if (c.numOrientations != nh)
@@ -81,39 +46,9 @@ namespace avin::planning
         {
             setupError_ = e.what();
             OMPL_ERROR("%s: %s", getName().c_str(), setupError_.c_str());
-            model_.reset();
-            loadedModelPath_.clear();
+            unloadModel();
             astar_.reset();
         }
-    }
-
-    void AVINRollout::clear()
-    {
-        LatticeAStar::clear();
-        resetRollout();
-    }
-
-    void AVINRollout::resetRollout()
-    {
-        steps_ = 0;
-        networkCalls_ = 0;
-        subgoalSteps_ = 0;
-        inferenceTime_ = 0.0;
-        rollout_.clear();
-        outcome_ = detail::rolloutStopName(detail::RolloutStop::None);
-    }
-
-    void AVINRollout::getPlannerData(ob::PlannerData &data) const
-    {
-        LatticeAStar::getPlannerData(data);
-        data.properties["steps INTEGER"] = std::to_string(getSteps());
-        data.properties["network calls INTEGER"] = std::to_string(getNetworkCallsMade());
-        data.properties["subgoal steps INTEGER"] = std::to_string(getSubgoalSteps());
-        data.properties["inference time REAL"] = ompl::toString(getInferenceTime());
-        data.properties["oscillation BOOLEAN"] =
-            outcome_ == detail::rolloutStopName(detail::RolloutStop::Oscillation) ? "1" : "0";
-        data.properties["collision BOOLEAN"] =
-            outcome_ == detail::rolloutStopName(detail::RolloutStop::Collision) ? "1" : "0";
     }
 
     LatticeAStar::LatticeOutcome AVINRollout::searchLattice(const LatticeQuery &q)

@@ -28,43 +28,13 @@ namespace avin::planning
     }  // namespace
 
     Grid2DAVINRollout::Grid2DAVINRollout(const ob::SpaceInformationPtr &si, GridPtr grid)
-      : Grid2DAStar(si, std::move(grid))
+      : RolloutPlanner<Grid2DAStar>(si, std::move(grid), "Grid2DAVINRollout", false)
     {
-        setName("Grid2DAVINRollout");
-        specs_.optimizingPaths = false;  // a reactive policy: no cost guarantee
-        // The A* parameters do not apply: the policy's diagonal moves never cut corners.
+        // The policy's diagonal moves never cut corners: A*'s corner-cutting option does not apply.
         params().remove("corner_cutting");
-        params().remove("weight");
-        declareParam<std::string>("model", this, &Grid2DAVINRollout::setModel, &Grid2DAVINRollout::getModel);
-        declareParam<int>("max_steps", this, &Grid2DAVINRollout::setMaxSteps, &Grid2DAVINRollout::getMaxSteps,
-                          "0:1:100000");
-        declareParam<bool>("subgoals", this, &Grid2DAVINRollout::setSubgoals, &Grid2DAVINRollout::getSubgoals, "0,1");
-        declareParam<int>("inference_threads", this, &Grid2DAVINRollout::setInferenceThreads,
-                          &Grid2DAVINRollout::getInferenceThreads, "1:1:64");
-        addPlannerProgressProperty("steps INTEGER", [this] { return std::to_string(getSteps()); });
-        addPlannerProgressProperty("network calls INTEGER", [this] { return std::to_string(getNetworkCallsMade()); });
-        addPlannerProgressProperty("inference time REAL", [this] { return ompl::toString(getInferenceTime()); });
     }
 
     Grid2DAVINRollout::~Grid2DAVINRollout() = default;
-
-    void Grid2DAVINRollout::setModel(const std::string &path)
-    {
-        modelPath_ = path;
-        setup_ = false;
-    }
-
-    void Grid2DAVINRollout::setMaxSteps(int steps)
-    {
-        detail::checkMaxSteps(getName(), steps);
-        maxSteps_ = steps;
-    }
-
-    void Grid2DAVINRollout::setInferenceThreads(int threads)
-    {
-        detail::checkInferenceThreads(getName(), threads);
-        inferenceThreads_ = threads;
-    }
 
     void Grid2DAVINRollout::setup()
     {
@@ -74,49 +44,19 @@ namespace avin::planning
         // Not thrown from here (Benchmark calls setup() outside its try block): solve() reports CRASH.
         try
         {
-            if (!model_ || loadedModelPath_ != modelPath_)
-            {
-                model_.reset();
-                model_ = detail::loadRolloutModel(getName(), modelPath_, false);
-                loadedModelPath_ = modelPath_;
-            }
+            loadModel();
         }
         catch (const std::exception &e)
         {
             setupError_ = e.what();
             OMPL_ERROR("%s: %s", getName().c_str(), setupError_.c_str());
-            model_.reset();
-            loadedModelPath_.clear();
+            unloadModel();
         }
-    }
-
-    void Grid2DAVINRollout::clear()
-    {
-        Grid2DAStar::clear();
-        beginQuery();  // the per-query rollout state
-    }
-
-    void Grid2DAVINRollout::getPlannerData(ob::PlannerData &data) const
-    {
-        Grid2DAStar::getPlannerData(data);
-        data.properties["steps INTEGER"] = std::to_string(getSteps());
-        data.properties["network calls INTEGER"] = std::to_string(getNetworkCallsMade());
-        data.properties["subgoal steps INTEGER"] = std::to_string(getSubgoalSteps());
-        data.properties["inference time REAL"] = ompl::toString(getInferenceTime());
-        data.properties["oscillation BOOLEAN"] =
-            outcome_ == detail::rolloutStopName(detail::RolloutStop::Oscillation) ? "1" : "0";
-        data.properties["collision BOOLEAN"] =
-            outcome_ == detail::rolloutStopName(detail::RolloutStop::Collision) ? "1" : "0";
     }
 
     void Grid2DAVINRollout::beginQuery()
     {
-        steps_ = 0;
-        networkCalls_ = 0;
-        subgoalSteps_ = 0;
-        inferenceTime_ = 0.0;
-        rollout_.clear();
-        outcome_ = detail::rolloutStopName(detail::RolloutStop::None);
+        resetRollout();
     }
 
     Grid2DAStar::GridOutcome Grid2DAVINRollout::searchGrid(const GridQuery &q)

@@ -1,18 +1,10 @@
 #pragma once
 // AVINRollout: the pure AVIN-SE2 policy on the SE(2) footprint lattice, as an OMPL planner.
 // Torch-free header (the network sits behind avin::learning::Model).
-#include <atomic>
 #include <memory>
-#include <string>
-#include <vector>
 
-#include "avin/data/dataset.h"
 #include "avin/ompl/lattice_astar.h"
-
-namespace avin::learning
-{
-    class Model;
-}  // namespace avin::learning
+#include "avin/ompl/rollout_planner.h"
 
 namespace avin::planning
 {
@@ -57,7 +49,7 @@ namespace avin::planning
        RSS 2019.
     */
     /** \brief The AVIN-SE2 policy rolled out on the SE(2) footprint lattice */
-    class AVINRollout : public LatticeAStar
+    class AVINRollout : public RolloutPlanner<LatticeAStar>
     {
     public:
         /** \brief Constructor; @p world may be null (then taken from the validity checker in setup()). */
@@ -67,94 +59,10 @@ namespace avin::planning
         /** \brief LatticeAStar's setup, then loads and checks the model (never throws: errors make
             solve() return CRASH). */
         void setup() override;
-        void clear() override;
-        void getPlannerData(ompl::base::PlannerData &data) const override;
-
-        /** \brief The AVIN-SE2 model file; loaded at the next setup(). */
-        void setModel(const std::string &path);
-        /** \brief The model file. */
-        std::string getModel() const
-        {
-            return modelPath_;
-        }
-        /** \brief Actions before the rollout gives up; 0 = 4 x (map width + height).
-            @throws std::invalid_argument if negative. */
-        void setMaxSteps(int steps);
-        /** \brief The step limit (0 = automatic). */
-        int getMaxSteps() const
-        {
-            return maxSteps_;
-        }
-        /** \brief Show a subgoal (least 2D cost-to-go in the window) when the goal is outside the window. */
-        void setSubgoals(bool subgoals)
-        {
-            subgoals_ = subgoals;
-        }
-        /** \brief Whether subgoals are used. */
-        bool getSubgoals() const
-        {
-            return subgoals_;
-        }
-        /** \brief LibTorch intra-op threads for inference (process-wide), 1..256.
-            @throws std::invalid_argument otherwise. */
-        void setInferenceThreads(int threads);
-        /** \brief The inference thread count. */
-        int getInferenceThreads() const
-        {
-            return inferenceThreads_;
-        }
-
-        /** \brief Actions chosen by the last solve() (live while it runs). */
-        std::size_t getSteps() const
-        {
-            return steps_.load(std::memory_order_relaxed);
-        }
-        /** \brief Network calls of the last solve() (live). */
-        std::size_t getNetworkCallsMade() const
-        {
-            return networkCalls_.load(std::memory_order_relaxed);
-        }
-        /** \brief Network calls of the last solve() that were shown a subgoal instead of the goal. */
-        std::size_t getSubgoalSteps() const
-        {
-            return subgoalSteps_.load(std::memory_order_relaxed);
-        }
-        /** \brief Seconds inside the network in the last solve() (live). */
-        double getInferenceTime() const
-        {
-            return inferenceTime_.load(std::memory_order_relaxed);
-        }
-        /** \brief The poses the last rollout visited (cells, heading index), start anchor first; after
-            an oscillation the repeated pose is the last. The solution's lattice part is a prefix. */
-        const std::vector<data::Pose> &getRollout() const
-        {
-            return rollout_;
-        }
-        /** \brief Why the last rollout ended: none | goal | collision | step_limit | oscillation | terminated. */
-        std::string getRolloutOutcome() const
-        {
-            return outcome_;
-        }
 
     protected:
         /** \brief The rollout in place of the lattice search. */
         LatticeOutcome searchLattice(const LatticeQuery &query) override;
-        /** \brief Zeroes the counters, the rollout and its outcome (clear() and every search). */
-        void resetRollout();
-
-        std::string modelPath_;
-        std::string loadedModelPath_;
-        std::shared_ptr<const learning::Model> model_;
-        int maxSteps_{0};
-        bool subgoals_{true};
-        int inferenceThreads_{1};
-
-        std::atomic<std::size_t> steps_{0};
-        std::atomic<std::size_t> networkCalls_{0};
-        std::atomic<std::size_t> subgoalSteps_{0};
-        std::atomic<double> inferenceTime_{0.0};
-        std::vector<data::Pose> rollout_;
-        std::string outcome_{"none"};
     };
 
     /** \brief Shared pointer to an AVINRollout. */
