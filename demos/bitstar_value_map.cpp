@@ -7,8 +7,10 @@
 //   defaults: maps/depot.yaml, models/avin2d_grid2d_32.pt (+ .calib.json), 5 s, bitstar_value_map.png
 //
 // Uses only the public headers of avin_ompl and avin_learning (no Torch headers).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <memory>
 #include <string>

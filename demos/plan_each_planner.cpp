@@ -9,8 +9,10 @@
 // The learned planners take the shipped models (models/avin2d_grid2d_32.pt with its calibration
 // for the AVIN guide, models/avinse2_se2_32.pt for the AVIN-SE2 policy), relative to the working
 // directory: run it from the repository root. Uses only public headers (no Torch headers).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <functional>
 #include <memory>
@@ -91,6 +93,7 @@ int main(int argc, char **argv)
             // The AVIN value map of this query (8 network calls along the 2D shortest path), as heat.
             const auto model = avin::learning::Model::load(model2D);
             const auto calibration = avin::learning::ValueCalibration::load(model2D + ".calib.json");
+            calibration.checkModel(model, model2D + ".calib.json");
             calibration.checkModelFile(model2D, model2D + ".calib.json");
             const auto valueMap = avin::planning::latticeValueMap(model, calibration, *problem.world(),
                                                                   frame.nearestPose(start.get()),

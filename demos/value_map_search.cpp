@@ -9,8 +9,10 @@
 //             (-1.9, 0.1) -> (1.9, 0.1)
 //
 // Uses only the Torch-free public headers of avin_learning (model.h, value_map.h) and avin_grid.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <functional>
 #include <limits>
@@ -87,7 +89,8 @@ int main(int argc, char **argv)
     const std::string modelPath = argc > 2 ? argv[2] : "models/avin2d_grid2d_32.pt";
     try
     {
-        // The map at 0.2 m cells (conservatively: a cell is occupied if any finer cell is).
+        // Finer maps are planned at 0.2 m cells (conservatively: a cell is occupied if any finer
+        // cell is); coarser ones as they are.
         auto map = avin::grid::loadMapServer(mapPath);
         if (map.resolution() < 0.2)
             map = map.resampled(0.2);
@@ -110,6 +113,7 @@ int main(int argc, char **argv)
         // The network and its calibration (fitted by `avin calibrate`, bound to this model file).
         const auto model = avin::learning::Model::load(modelPath);
         const auto calibration = avin::learning::ValueCalibration::load(modelPath + ".calib.json");
+        calibration.checkModel(model, modelPath + ".calib.json");
         calibration.checkModelFile(modelPath, modelPath + ".calib.json");
         avin::learning::ValueMap::Options options;
         options.maxNetworkCalls = 8;  // windows along the 2D shortest path; octile beyond them

@@ -128,7 +128,8 @@ int main(int argc, char **argv)
         if (focalBound > 0.0)
         {
             std::cout << "focal search, bound " << focalBound
-                      << ": lower bound on expansions (must expand = max(#{n : g*(n) + h(n) < C*/bound}, path states - 1))\n"
+                      << ": lower bound on expansions (must expand = max(#{n : g*(n) + h(n) < C*/bound}, fewest actions of "
+                         "any path), h = dijkstra2d_turn)\n"
                       << avin::planning::formatFocalBounds(avin::planning::focalBounds(cfg, focalBound));
             return 0;
         }

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 
 #include <ompl/util/Console.h>
@@ -186,14 +187,15 @@ namespace avin::planning
         callsMade_ = 0;
         inferenceTime_ = 0.0;
         rolloutSteps_ = 0;
+        rolloutSubgoalSteps_ = 0;
         rolloutOutcome_ = detail::rolloutStopName(detail::RolloutStop::None);
     }
 
     void AVINGuidedSearch::getPlannerData(ob::PlannerData &data) const
     {
         LatticeAStar::getPlannerData(data);
-        data.properties["network calls INTEGER"] = std::to_string(callsMade_);
-        data.properties["inference time REAL"] = ompl::toString(inferenceTime_);
+        data.properties["network calls INTEGER"] = std::to_string(getNetworkCallsMade());
+        data.properties["inference time REAL"] = ompl::toString(getInferenceTime());
         if (mode_ == Mode::Repair)
         {
             data.properties["rollout steps INTEGER"] = std::to_string(getRolloutSteps());
@@ -265,31 +267,38 @@ namespace avin::planning
         callsMade_ = 0;
         inferenceTime_ = 0.0;
         rolloutSteps_ = 0;
+        rolloutSubgoalSteps_ = 0;
+        searchTime_ = 0.0;
         const auto t0 = std::chrono::steady_clock::now();
+        // The focal search's anchor, and the rollout's measure of progress: dijkstra2d_turn whatever
+        // the anchor (a weak anchor such as "zero" would make every rollout look stalled).
         const search::SE2Heuristic h(env, q.goal.ix, q.goal.iy, q.goal.heading, heuristic_);
-        double fieldSeconds = 0.0;
+        std::unique_ptr<search::SE2Heuristic> strongest;
+        if (heuristic_ != search::SE2Heuristic::Kind::Dijkstra2DTurn)
+            strongest = std::make_unique<search::SE2Heuristic>(env, q.goal.ix, q.goal.iy, q.goal.heading,
+                                                               search::SE2Heuristic::Kind::Dijkstra2DTurn);
+        const search::SE2Heuristic &progressH = strongest ? *strongest : h;
+        heuristicTime_ = detail::secondsSince(t0);
 
-        // 1. The pure AVIN-SE2 policy from the start anchor, for at most twice the actions of a path
-        // as cheap as the admissible estimate (+16 for turns and detours; the paper's success limit is
-        // 2x the optimal actions): a policy that has not arrived by then is repaired, rather than
-        // spending the planner's time on network calls.
-        const double h0 = h(q.startId);
+        // 1. The pure AVIN-SE2 policy from the start anchor. It stops after 2 x ceil(h(start)) + 16
+        // actions (every action costs about a cell or more; the paper's success limit is twice the
+        // optimal actions), or once 16 actions in a row have not lowered the least h seen: a policy
+        // that has not arrived by then is repaired, rather than spending the planner's time on
+        // network calls.
+        const auto t1 = std::chrono::steady_clock::now();
+        const double h0 = progressH(q.startId);
         const int maxSteps = std::min(detail::defaultMaxSteps(env.width(), env.height()),
                                       std::isfinite(h0) ? 2 * static_cast<int>(std::ceil(h0)) + 16 : 16);
-        std::atomic<std::size_t> steps{0}, calls{0}, subgoalSteps{0};
-        std::atomic<double> inference{0.0};
-        // It also stops when 16 actions in a row bring it no closer (admissible estimate), and the
-        // search takes over from its nearest pose.
-        const auto progress = [&env, &h](const data::Pose &p) { return h(env.stateId(p.x, p.y, p.h)); };
+        const auto progress = [&env, &progressH](const data::Pose &p) {
+            return progressH(env.stateId(p.x, p.y, p.h));
+        };
+        double fieldSeconds = 0.0;
         const detail::RolloutTrace trace = detail::runLatticeRollout(
             *model_, env, world_->grid, q.startId, q.goal.ix, q.goal.iy, q.goal.heading, maxSteps, true,
-            q.options.stop, detail::RolloutCounters{&steps, &calls, &subgoalSteps, &inference}, fieldSeconds,
-            progress, REPAIR_STALL_STEPS);
-        rolloutSteps_ = steps;
-        callsMade_ = calls;
-        inferenceTime_ = inference;
+            q.options.stop, detail::RolloutCounters{&rolloutSteps_, &callsMade_, &rolloutSubgoalSteps_, &inferenceTime_},
+            fieldSeconds, progress, REPAIR_STALL_STEPS);
         rolloutOutcome_ = detail::rolloutStopName(trace.stop);
-        heuristicTime_ = detail::secondsSince(t0);
+        heuristicTime_ = heuristicTime_ + fieldSeconds;  // the subgoals' cost-to-go field
 
         std::vector<int> prefix;
         std::vector<double> prefixCost{0.0};  // cost from the start to prefix[i], in cells
@@ -306,64 +315,83 @@ namespace avin::planning
             out.result.found = true;
             out.ids = prefix;
             out.cost = prefixCost.back();
+            searchTime_ = detail::secondsSince(t1) - fieldSeconds;
             return out;
         }
 
-        // 2. Repair: a focal search (classical guide, the same bound) from the visited pose with the
-        // least admissible cost-to-go (its first visit: the prefix up to it has no cycle). If the goal
-        // is unreachable from there, search again from the start anchor, so the planner is complete
-        // whatever the rollout did (the lattice's motions need not be reversible for this).
+        // The visited pose nearest to the goal by h (its first visit: the prefix up to it has no cycle).
         std::size_t k = 0;
         for (std::size_t i = 1; i < prefix.size(); ++i)
-            if (h(prefix[i]) < h(prefix[k]))
+            if (progressH(prefix[i]) < progressH(prefix[k]))
                 k = i;
+        auto prefixUpTo = [&](std::size_t n) {
+            out.ids.assign(prefix.begin(), prefix.begin() + static_cast<std::ptrdiff_t>(n) + 1);
+            out.cost = prefixCost[n];
+        };
         if (trace.stop == detail::RolloutStop::Terminated)
-            k = 0;  // no time was left for a search: report the start (approximate)
-        const auto t1 = std::chrono::steady_clock::now();
+        {
+            // No time left for a search: the rollout up to its best pose is the approximate answer.
+            prefixUpTo(k);
+            out.result.stopped = true;
+            searchTime_ = detail::secondsSince(t1) - fieldSeconds;
+            return out;
+        }
+
+        // 2. Repair: a focal search (classical guide, the same bound) from that pose. If the goal is
+        // unreachable from there, search again from the start anchor, so the planner is complete
+        // whatever the rollout did (the lattice's motions need not be reversible for this).
         search::FocalOptions fo;
         fo.bound = bound_;
         fo.stop = q.options.stop;
         fo.checkInterval = q.options.checkInterval;
         auto classical = [&h](int s) { return h(s); };
         std::size_t expansions = 0, generated = 0;
+        // A search's outcome spliced onto the prefix: where its path passes a pose of prefix[0..from],
+        // continue from that pose's first visit (drops the detour in between).
+        auto splice = [&](std::size_t from, const std::vector<int> &tail) {
+            std::size_t cut = from, tailFrom = 0;
+            for (std::size_t t = tail.size(); t-- > 0;)
+            {
+                const auto end = prefix.begin() + static_cast<std::ptrdiff_t>(from) + 1;
+                const auto it = std::find(prefix.begin(), end, tail[t]);
+                if (it != end)
+                {
+                    cut = static_cast<std::size_t>(it - prefix.begin());
+                    tailFrom = t;
+                    break;
+                }
+            }
+            out.ids.assign(prefix.begin(), prefix.begin() + static_cast<std::ptrdiff_t>(cut));
+            out.ids.insert(out.ids.end(), tail.begin() + static_cast<std::ptrdiff_t>(tailFrom), tail.end());
+            out.cost = prefixCost[cut] + (focal_->cost(tail.back()) - focal_->cost(tail[tailFrom]));
+        };
         auto attempt = [&](std::size_t from) {
             out.result = focal_->solve(prefix[from], q.isGoal, h, classical, fo);
             expansions += out.result.stats.expansions;
             generated += out.result.stats.generated;
+            const std::vector<int> tail = out.result.found ? out.result.path : focal_->pathTo(*q.nearest);
+            if (tail.empty())
+                prefixUpTo(from);  // nothing expanded nearer than where the search began
+            else
+                splice(from, tail);
             return out.result.found;
         };
-        bool found = trace.stop != detail::RolloutStop::Terminated && attempt(k);
-        if (!found && !out.result.stopped && k != 0 && trace.stop != detail::RolloutStop::Terminated)
+        bool found = attempt(k);
+        if (!found && !out.result.stopped && k != 0)
         {
-            k = 0;
+            // Keep the first answer if the rerun from the start is stopped before it finds one.
+            const LatticeOutcome first = out;
             found = attempt(0);
-        }
-        searchTime_ = detail::secondsSince(t1);
-        out.result.stats.expansions = expansions;
-        out.result.stats.generated = generated;
-        out.result.stopped = out.result.stopped || trace.stop == detail::RolloutStop::Terminated;
-        std::vector<int> tail = found ? out.result.path : focal_->pathTo(*q.nearest);
-        if (trace.stop == detail::RolloutStop::Terminated || tail.empty())
-            tail = {prefix[k]};
-        // Splice: where the searched tail passes a pose of the prefix, continue from that pose's
-        // first visit (drops the detour in between).
-        std::size_t cut = k;
-        std::size_t tailFrom = 0;
-        for (std::size_t t = tail.size(); t-- > 0;)
-        {
-            const auto it = std::find(prefix.begin(), prefix.begin() + static_cast<std::ptrdiff_t>(k) + 1, tail[t]);
-            if (it != prefix.begin() + static_cast<std::ptrdiff_t>(k) + 1)
+            if (!found && out.result.stopped)
             {
-                cut = static_cast<std::size_t>(it - prefix.begin());
-                tailFrom = t;
-                break;
+                const bool stopped = out.result.stopped;
+                out = first;
+                out.result.stopped = stopped;
             }
         }
-        out.ids.assign(prefix.begin(), prefix.begin() + static_cast<std::ptrdiff_t>(cut));
-        out.ids.insert(out.ids.end(), tail.begin() + static_cast<std::ptrdiff_t>(tailFrom), tail.end());
-        out.cost = prefixCost[cut];
-        if (tail.size() > tailFrom + 1)
-            out.cost += focal_->cost(tail.back()) - focal_->cost(tail[tailFrom]);
+        searchTime_ = detail::secondsSince(t1) - fieldSeconds;
+        out.result.stats.expansions = expansions;
+        out.result.stats.generated = generated;
         out.result.found = found;
         return out;
     }

@@ -934,6 +934,7 @@ namespace avin::planning
                     row.astarExpansions = astar->getExpansions();
                     row.pathStates = b.optimalPathStates;
                     row.mustExpand = b.mustExpand;
+                    row.fewestActions = b.fewestActions;
                 }
                 rows.push_back(row);
             }
@@ -944,8 +945,8 @@ namespace avin::planning
     {
         std::ostringstream o;
         o << std::left << std::setw(16) << "problem" << std::right << std::setw(14) << "A* expansions" << std::setw(13)
-          << "path states" << std::setw(15) << "must expand" << std::setw(20) << "must / A* (median)" << std::setw(16)
-          << "sets > 0.5 x A*" << "\n";
+          << "path states" << std::setw(15) << "must expand" << std::setw(20) << "must / A* (median)" << std::setw(20)
+          << "problems > 0.5 x A*" << "\n";
         std::vector<std::string> order;
         std::map<std::string, std::vector<const FocalBoundRow *>> byProblem;
         for (const auto &r : rows)
@@ -970,8 +971,7 @@ namespace avin::planning
                     continue;
                 ex.push_back(static_cast<double>(r->astarExpansions));
                 ps.push_back(static_cast<double>(r->pathStates));
-                // every state on the path but the goal is expanded too
-                const double lower = static_cast<double>(std::max(r->mustExpand, r->pathStates - 1));
+                const double lower = static_cast<double>(std::max(r->mustExpand, r->fewestActions));
                 must.push_back(lower);
                 ratio.push_back(r->astarExpansions > 0 ? lower / static_cast<double>(r->astarExpansions) : 1.0);
                 over += lower > 0.5 * static_cast<double>(r->astarExpansions);
@@ -980,7 +980,7 @@ namespace avin::planning
                 byProblem[name].size() > 1 ? name + " (" + std::to_string(byProblem[name].size()) + ")" : name;
             o << std::left << std::setw(16) << label << std::right << std::fixed << std::setprecision(0) << std::setw(14)
               << median(ex) << std::setw(13) << median(ps) << std::setw(15) << median(must) << std::setw(20)
-              << std::setprecision(3) << median(ratio) << std::setw(16)
+              << std::setprecision(3) << median(ratio) << std::setw(20)
               << (std::to_string(over) + " of " + std::to_string(ex.size())) << "\n";
         }
         return o.str();

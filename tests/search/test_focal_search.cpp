@@ -234,6 +234,7 @@ TEST(FocalSearch, ExpansionLowerBoundHoldsForEveryGuide)
                     continue;
                 EXPECT_NEAR(bound.optimalCost, optimal.cost, 1e-9);
                 EXPECT_EQ(bound.optimalPathStates >= 1, true);
+                EXPECT_LE(bound.fewestActions + 1, bound.optimalPathStates);
                 if (w == 1.0)
                 {
                     EXPECT_GE(optimal.stats.expansions, bound.mustExpand);
@@ -254,6 +255,8 @@ TEST(FocalSearch, ExpansionLowerBoundHoldsForEveryGuide)
                                                : focal.solve(s, isGoal, h, oracle, opt);
                     ASSERT_TRUE(r.found);
                     EXPECT_GE(r.stats.expansions, bound.mustExpand) << "seed " << seed << " w " << w << " guide " << kind;
+                    EXPECT_GE(r.stats.expansions, bound.fewestActions) << "seed " << seed << " w " << w;
+                    EXPECT_GE(r.path.size(), bound.fewestActions + 1);  // no path has fewer actions
                     EXPECT_GE(r.stats.expansions + 1, r.path.size());
                     ++checked;
                 }

@@ -1,6 +1,7 @@
 #pragma once
 // AVINGuidedSearch: complete, bounded-suboptimal search over the SE(2) lattice, guided by an AVIN
 // value map. Torch-free header (the network sits behind avin::learning::Model).
+#include <atomic>
 #include <memory>
 #include <string>
 
@@ -30,15 +31,17 @@ namespace avin::planning
        - mode "weighted": weighted A* with f = g + bound x h_guide (h_guide as above). Complete, but
          the guide is not admissible, so there is no cost bound; reported for comparison.
        - mode "repair": rollout then repair. The pure AVIN-SE2 policy (`model` must be an AVIN-SE2
-         model; as AVINRollout with subgoals on) runs from the start for at most 2 x h(start) + 16
-         actions (h in cells; the paper's success limit is twice the optimal actions) and while 16
-         actions in a row still bring it closer by h; if it reaches the goal that is the solution
-         (no search at all). Otherwise
+         model; as AVINRollout with subgoals on) runs from the start; it stops after
+         2 x ceil(h(start)) + 16 actions (h = dijkstra2d_turn in cells, each action costs at least
+         about one cell; the paper's success limit is twice the optimal actions), or once 16 actions
+         in a row have not lowered the least h seen so far. If it reaches the goal that is the
+         solution (no search at all). Otherwise
          a focal search (bound, classical guide) runs from the visited pose with the least
          admissible cost-to-go to the goal, and the solution is the rollout up to that pose plus
          the searched rest; if the goal is unreachable from there, the search is rerun from the
          start, so the mode is complete. No cost bound (the rollout part is the policy's).
-         Expansions count the search only; the rollout's network calls are reported separately.
+         Expansions count the search only; the rollout's network calls are reported separately;
+         search time includes the rollout (its inference is also reported on its own).
        The network sees the lattice's any-heading-free cells as its 2D map (the cells where some
        heading of the footprint is valid), the same relaxation the dijkstra2d heuristics use.
 
@@ -95,16 +98,16 @@ namespace avin::planning
 
         std::size_t getNetworkCallsMade() const
         {
-            return callsMade_;
+            return callsMade_.load(std::memory_order_relaxed);
         }
         double getInferenceTime() const
         {
-            return inferenceTime_;
+            return inferenceTime_.load(std::memory_order_relaxed);
         }
         /** \brief Repair mode: actions of the last solve()'s rollout. */
         std::size_t getRolloutSteps() const
         {
-            return rolloutSteps_;
+            return rolloutSteps_.load(std::memory_order_relaxed);
         }
 
     protected:
@@ -130,9 +133,11 @@ namespace avin::planning
         std::shared_ptr<const learning::Model> model_;
         std::shared_ptr<const learning::ValueCalibration> calibration_;
         std::unique_ptr<search::FocalSearch<search::SE2LatticeEnvironment>> focal_;
-        std::size_t callsMade_{0};
-        double inferenceTime_{0.0};
-        std::size_t rolloutSteps_{0};
+        // Atomic: the Benchmark harness reads the progress properties from its own thread.
+        std::atomic<std::size_t> callsMade_{0};
+        std::atomic<double> inferenceTime_{0.0};
+        std::atomic<std::size_t> rolloutSteps_{0};
+        std::atomic<std::size_t> rolloutSubgoalSteps_{0};
         std::string rolloutOutcome_{"none"};
     };
 

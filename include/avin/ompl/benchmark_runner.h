@@ -121,8 +121,9 @@ namespace avin::planning
         int index{-1};             ///< environment of a generated set (-1: none)
         bool reachable{false};     ///< the lattice goal anchor is reachable
         std::size_t astarExpansions{0};
-        std::size_t pathStates{0};  ///< on an optimal lattice path, both anchors included
+        std::size_t pathStates{0};  ///< on one optimal lattice path, both anchors included (information)
         std::size_t mustExpand{0};  ///< #{n : g*(n) + h(n) < C* / bound}
+        std::size_t fewestActions{0};  ///< of any start-goal path; the bound is max(mustExpand, this)
         double bound{1.0};
     };
 

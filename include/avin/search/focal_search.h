@@ -34,6 +34,9 @@ namespace avin::search
         std::size_t maxExpansions{static_cast<std::size_t>(-1)};
     };
 
+    /** The absolute margin of FocalSearch's f <= bound x f_min tests (float noise in path costs). */
+    constexpr double FOCAL_TOLERANCE = 1e-9;
+
     template <class Env>
     class FocalSearch
     {
@@ -163,7 +166,7 @@ namespace avin::search
         }
 
     private:
-        static constexpr double EPS = 1e-9;
+        static constexpr double EPS = FOCAL_TOLERANCE;
         struct Record
         {
             double g{0.0};
