@@ -11,14 +11,23 @@ SIZE=${SIZE:-32}
 AVIN=${AVIN:-build/src/avin}
 DATA=${DATA:-data}
 THREADS=${THREADS:-2}
+FEATURES=${FEATURES:-150}   # hidden reward features (the paper: 150); other widths get their own model name
 [ -f "$DATA/${KIND}_${SIZE}_train.avds" ] || "$AVIN" generate --kind "$KIND" --size "$SIZE" --seed 1 --out "$DATA"
 name=$(echo "$ARCH" | tr 'A-Z' 'a-z')_${KIND}_${SIZE}
+cut="the cut is in epochs (see epochs_done)"
+if [ "$FEATURES" != 150 ]; then
+  name=${name}_f${FEATURES}
+  cut="the cut is in epochs (see epochs_done) and in the hidden reward features ($FEATURES instead of 150, so that more epochs fit the budget)"
+fi
 # OpenMP threads spin while waiting; on a shared 2-core machine passive waiting keeps training stable.
 export OMP_WAIT_POLICY=PASSIVE
+# LibTorch's BLAS (OpenBLAS) would start its own spinning thread beside the intra-op threads; its CPU time
+# would count against the budget without training anything.
+export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
 exec "$AVIN" train --arch "$ARCH" --size "$SIZE" --train "$DATA/${KIND}_${SIZE}_train.avds" \
   --val "$DATA/${KIND}_${SIZE}_val.avds" --out "models/${name}.pt" --schedule cyclic --epochs 1500 \
-  --cpu-budget-min "$BUDGET" --validate-every 5 --val-envs 200 --checkpoint-min 5 --threads "$THREADS" --seed 1 \
+  --cpu-budget-min "$BUDGET" --validate-every 5 --val-envs 200 --checkpoint-min 5 --threads "$THREADS" --features "$FEATURES" --seed 1 \
   --card-note "data: avin generate --kind $KIND --size $SIZE --seed 1 (5000/715/715 environments x 7 tasks). \
 Budget: $BUDGET CPU-minutes on 2 CPU cores (the same for VIN, HVIN and AVIN); the paper trained ~1500 epochs \
-on a GPU, so the cut is in epochs (see epochs_done); validation on 200 of the 715 validation environments."
+on a GPU, so $cut; validation on 200 of the 715 validation environments."
 

@@ -62,11 +62,13 @@ namespace avin::cli
             cfg.validate();
             o->t.network = cfg;
             const auto s = learning::train(o->t);
-            std::printf("trained %s: %d epochs, %.0f s CPU, %.0f s wall, %.0f samples/s; best epoch %d: success %.2f%%, "
-                        "accuracy %.2f%%%s\nmodel: %s (card %s.json)\n",
+            char best[128] = "no validation (the model is the last epoch's)";
+            if (s.bestEpoch >= 0)
+                std::snprintf(best, sizeof best, "best epoch %d: success %.2f%%, accuracy %.2f%%", s.bestEpoch,
+                              100 * s.bestSuccess, 100 * s.bestAccuracy);
+            std::printf("trained %s: %d epochs, %.0f s CPU, %.0f s wall, %.0f samples/s; %s%s\nmodel: %s (card %s.json)\n",
                         learning::archName(cfg.arch).c_str(), s.epochsDone, s.cpuSeconds, s.wallSeconds, s.samplesPerSecond,
-                        s.bestEpoch, 100 * s.bestSuccess, 100 * s.bestAccuracy, s.stoppedByBudget ? " (CPU budget reached)" : "",
-                        o->t.output.c_str(), o->t.output.c_str());
+                        best, s.stoppedByBudget ? " (CPU budget reached)" : "", o->t.output.c_str(), o->t.output.c_str());
         });
     }
 

@@ -175,10 +175,7 @@ namespace avin::planning
             loadedCalibrationPath_.clear();
             calibration_.reset();
         }
-        const int nh = world_->lattice->numHeadings();
-        if (model_->config().numOrientations != nh)
-            throw std::runtime_error("model " + modelPath_ + " has " + std::to_string(model_->config().numOrientations) +
-                                     " orientations, the lattice " + std::to_string(nh) + " headings");
+        detail::checkLatticeModel(getName(), modelPath_, *model_, *world_->lattice, world_->frame.resolution());
     }
 
     void AVINGuidedSearch::clear()

@@ -32,15 +32,7 @@ namespace avin::planning
         try
         {
             loadModel();
-            const learning::NetworkConfig &c = model_->config();
-            const int nh = world_->lattice->numHeadings();
-            if (c.numOrientations != nh)
-                throw std::runtime_error("model " + modelPath_ + " has " + std::to_string(c.numOrientations) +
-                                         " orientations, the lattice " + std::to_string(nh) + " headings");
-            if (std::abs(c.resolution - world_->frame.resolution()) > 1e-9 * c.resolution)
-                OMPL_WARN("%s: the model was built for %g m cells, the lattice has %g m cells: its footprint "
-                          "transform does not match the robot",
-                          getName().c_str(), c.resolution, world_->frame.resolution());
+            detail::checkLatticeModel(getName(), modelPath_, *model_, *world_->lattice, world_->frame.resolution());
         }
         catch (const std::exception &e)
         {

@@ -12,6 +12,8 @@
 #include "avin/search/grid2d.h"
 #include "avin/search/se2_lattice.h"
 
+#include <ompl/util/Console.h>
+
 namespace avin::planning::detail
 {
     const char *rolloutStopName(RolloutStop stop)
@@ -206,6 +208,20 @@ namespace avin::planning::detail
             throw std::runtime_error("model " + path + " has " + std::to_string(c.numActions) + " actions, " + planner +
                                      " needs " + std::to_string(expected));
         return model;
+    }
+
+    void checkLatticeModel(const std::string &planner, const std::string &path, const learning::Model &model,
+                           const search::SE2LatticeEnvironment &env, double cellSize)
+    {
+        const learning::NetworkConfig &c = model.config();
+        const int nh = env.numHeadings();
+        if (c.numOrientations != nh)
+            throw std::runtime_error("model " + path + " has " + std::to_string(c.numOrientations) +
+                                     " orientations, the lattice " + std::to_string(nh) + " headings");
+        if (std::abs(c.resolution - cellSize) > 1e-9 * c.resolution)
+            OMPL_WARN("%s: the model was built for %g m cells, the lattice has %g m cells: its footprint "
+                      "transform does not match the robot",
+                      planner.c_str(), c.resolution, cellSize);
     }
 
     int defaultMaxSteps(int width, int height)

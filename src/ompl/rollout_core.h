@@ -122,6 +122,12 @@ namespace avin::planning::detail
     std::shared_ptr<const learning::Model> loadRolloutModel(const std::string &planner, const std::string &path,
                                                             bool se2);
 
+    /** Checks that an AVIN-SE2 @p model fits @p env: the same number of orientations as the lattice
+     *  has headings (@throws std::runtime_error naming @p path otherwise). A different cell size only
+     *  warns, under @p planner's name: the footprint transform then does not match the robot. */
+    void checkLatticeModel(const std::string &planner, const std::string &path, const learning::Model &model,
+                           const search::SE2LatticeEnvironment &env, double cellSize);
+
     /** The default step limit: 4 x (width + height). */
     int defaultMaxSteps(int width, int height);
 
