@@ -33,7 +33,7 @@ namespace avin::planning
     }  // namespace
 
     Grid2DAStar::Grid2DAStar(const ob::SpaceInformationPtr &si, GridPtr grid)
-      : ob::Planner(si, "Grid2DAStar"), givenGrid_(std::move(grid))
+      : DiscreteSearchPlanner(si, "Grid2DAStar"), givenGrid_(std::move(grid))
     {
         specs_.recognizedGoal = ob::GOAL_SAMPLEABLE_REGION;
         specs_.approximateSolutions = true;
@@ -41,17 +41,9 @@ namespace avin::planning
         specs_.directed = true;
         declareParam<bool>("corner_cutting", this, &Grid2DAStar::setCornerCutting, &Grid2DAStar::getCornerCutting,
                            "0,1");
-        declareParam<double>("weight", this, &Grid2DAStar::setWeight, &Grid2DAStar::getWeight, "1.:0.1:10.");
-        addPlannerProgressProperty("expansions INTEGER", [this] { return std::to_string(getExpansions()); });
-        addPlannerProgressProperty("search time REAL", [this] { return ompl::toString(getSearchTime()); });
     }
 
-    Grid2DAStar::~Grid2DAStar()
-    {
-        freeMemory();
-        if (sampledGoal_ != nullptr)
-            si_->freeState(sampledGoal_);
-    }
+    Grid2DAStar::~Grid2DAStar() = default;
 
     void Grid2DAStar::setGrid(GridPtr grid)
     {
@@ -67,13 +59,6 @@ namespace avin::planning
             env_.reset();  // rebuilt at the next solve()
             astar_.reset();
         }
-    }
-
-    void Grid2DAStar::setWeight(double weight)
-    {
-        if (!std::isfinite(weight) || weight < 1.0)
-            throw std::invalid_argument("Grid2DAStar: weight must be finite and >= 1, got " + ompl::toString(weight));
-        weight_ = weight;
     }
 
     void Grid2DAStar::setup()
@@ -101,37 +86,6 @@ namespace avin::planning
         frame_ = LatticeFrame::fromGrid(*grid_, 1);
         env_.reset();
         astar_.reset();
-    }
-
-    void Grid2DAStar::freeMemory()
-    {
-        for (auto *s : solution_)
-            si_->freeState(s);
-        solution_.clear();
-        solutionExact_ = false;
-    }
-
-    void Grid2DAStar::clear()
-    {
-        Planner::clear();
-        freeMemory();
-        if (sampledGoal_ != nullptr)
-        {
-            si_->freeState(sampledGoal_);
-            sampledGoal_ = nullptr;
-        }
-        expansions_ = 0;
-        searchTime_ = 0.0;
-    }
-
-    void Grid2DAStar::setProblemDefinition(const ob::ProblemDefinitionPtr &pdef)
-    {
-        Planner::setProblemDefinition(pdef);
-        if (sampledGoal_ != nullptr)
-        {
-            si_->freeState(sampledGoal_);
-            sampledGoal_ = nullptr;
-        }
     }
 
     bool Grid2DAStar::findAnchor(const ob::State *state, bool fromState, int &ix, int &iy, bool &exact,
@@ -188,11 +142,6 @@ namespace avin::planning
         return found;
     }
 
-    ob::PlannerStatus Grid2DAStar::solve(const ob::PlannerTerminationCondition &ptc)
-    {
-        return detail::guardedSolve(getName(), [&] { return solveImpl(ptc); }, [this] { freeMemory(); });
-    }
-
     ob::PlannerStatus Grid2DAStar::solveImpl(const ob::PlannerTerminationCondition &ptc)
     {
         checkValidity();
@@ -212,20 +161,10 @@ namespace avin::planning
                 OMPL_WARN("%s: corner_cutting=%d but the motion validator has corner cutting %s", getName().c_str(),
                           cornerCutting_ ? 1 : 0, mv->getAllowCornerCutting() ? "on" : "off");
         }
-        const ob::Goal *goal = pdef_->getGoal().get();
-        const ob::State *target = nullptr;
-        switch (detail::targetState(getName(), si_, goal, sampledGoal_, target))
-        {
-            case detail::GoalLookup::Unrecognized:
-                return ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
-            case detail::GoalLookup::Invalid:
-                return ob::PlannerStatus::INVALID_GOAL;
-            case detail::GoalLookup::Found:
-                break;
-        }
-        const ob::State *start = detail::firstValidStart(getName(), si_, pdef_);
-        if (start == nullptr)
-            return ob::PlannerStatus::INVALID_START;
+        const ob::State *start = nullptr, *target = nullptr;
+        ob::PlannerStatus status;
+        if (!findStartAndTarget(start, target, status))
+            return status;
 
         int sx = 0, sy = 0, gx = 0, gy = 0;
         bool startExact = false, goalExact = false, anyFree = false;
@@ -297,13 +236,7 @@ namespace avin::planning
         if (appendGoal)
             path->append(target);
 
-        double distance = 0.0;
-        const bool satisfied = goal->isSatisfied(path->getState(path->getStateCount() - 1), &distance);
-        const bool approximate = !(appendGoal && satisfied);
-        for (std::size_t i = 0; i < path->getStateCount(); ++i)
-            solution_.push_back(si_->cloneState(path->getState(i)));
-        solutionExact_ = !approximate;
-        pdef_->addSolutionPath(path, approximate, approximate ? distance : 0.0, getName());
+        const bool approximate = addSolution(path, appendGoal);
         OMPL_INFORM("%s: %s solution with %zu states, length %.4f, %zu expansions (%.3f ms)", getName().c_str(),
                     approximate ? "approximate" : "exact", path->getStateCount(), path->length(),
                     result.stats.expansions, 1e3 * getSearchTime());
@@ -318,16 +251,4 @@ namespace avin::planning
         return out;
     }
 
-    void Grid2DAStar::getPlannerData(ob::PlannerData &data) const
-    {
-        Planner::getPlannerData(data);
-        if (solution_.empty())
-            return;
-        data.addStartVertex(ob::PlannerDataVertex(solution_.front()));
-        for (std::size_t i = 1; i < solution_.size(); ++i)
-            data.addEdge(ob::PlannerDataVertex(solution_[i - 1]), ob::PlannerDataVertex(solution_[i]),
-                         ob::PlannerDataEdge(), ob::Cost(si_->distance(solution_[i - 1], solution_[i])));
-        if (solutionExact_)
-            data.markGoalState(solution_.back());
-    }
 }  // namespace avin::planning

@@ -18,7 +18,7 @@ namespace avin::planning
     namespace ob = ompl::base;
 
     LatticeAStar::LatticeAStar(const ob::SpaceInformationPtr &si, FootprintWorldPtr world)
-      : ob::Planner(si, "LatticeAStar")
+      : DiscreteSearchPlanner(si, "LatticeAStar")
       , givenWorld_(std::move(world))
       , latticeCost_(std::numeric_limits<double>::quiet_NaN())
     {
@@ -29,19 +29,10 @@ namespace avin::planning
 
         declareParam<std::string>("heuristic", this, &LatticeAStar::setHeuristic, &LatticeAStar::getHeuristic,
                                   "zero,octile,octile_turn,dijkstra2d,dijkstra2d_turn");
-        declareParam<double>("weight", this, &LatticeAStar::setWeight, &LatticeAStar::getWeight, "1.:0.1:10.");
-
-        addPlannerProgressProperty("expansions INTEGER", [this] { return std::to_string(getExpansions()); });
-        addPlannerProgressProperty("search time REAL", [this] { return ompl::toString(getSearchTime()); });
         addPlannerProgressProperty("heuristic time REAL", [this] { return ompl::toString(getHeuristicTime()); });
     }
 
-    LatticeAStar::~LatticeAStar()
-    {
-        freeMemory();
-        if (sampledGoal_ != nullptr)
-            si_->freeState(sampledGoal_);
-    }
+    LatticeAStar::~LatticeAStar() = default;
 
     void LatticeAStar::setWorld(FootprintWorldPtr world)
     {
@@ -65,13 +56,6 @@ namespace avin::planning
     std::string LatticeAStar::getHeuristic() const
     {
         return search::SE2Heuristic::name(heuristic_);
-    }
-
-    void LatticeAStar::setWeight(double weight)
-    {
-        if (!std::isfinite(weight) || weight < 1.0)
-            throw std::invalid_argument("LatticeAStar: weight must be finite and >= 1, got " + ompl::toString(weight));
-        weight_ = weight;
     }
 
     void LatticeAStar::setup()
@@ -110,37 +94,16 @@ namespace avin::planning
 
     void LatticeAStar::freeMemory()
     {
-        for (auto *s : solution_)
-            si_->freeState(s);
-        solution_.clear();
+        DiscreteSearchPlanner::freeMemory();
         latticePath_.clear();
-        solutionExact_ = false;
     }
 
     void LatticeAStar::clear()
     {
-        Planner::clear();
-        freeMemory();
-        if (sampledGoal_ != nullptr)
-        {
-            si_->freeState(sampledGoal_);
-            sampledGoal_ = nullptr;
-        }
-        expansions_ = 0;
+        DiscreteSearchPlanner::clear();
         generated_ = 0;
-        searchTime_ = 0.0;
         heuristicTime_ = 0.0;
         latticeCost_ = std::numeric_limits<double>::quiet_NaN();
-    }
-
-    void LatticeAStar::setProblemDefinition(const ob::ProblemDefinitionPtr &pdef)
-    {
-        Planner::setProblemDefinition(pdef);
-        if (sampledGoal_ != nullptr)
-        {
-            si_->freeState(sampledGoal_);
-            sampledGoal_ = nullptr;
-        }
     }
 
     bool LatticeAStar::findAnchor(const ob::State *state, bool fromState, LatticePose &pose, bool &exact,
@@ -199,11 +162,6 @@ namespace avin::planning
         return found;
     }
 
-    ob::PlannerStatus LatticeAStar::solve(const ob::PlannerTerminationCondition &ptc)
-    {
-        return detail::guardedSolve(getName(), [&] { return solveImpl(ptc); }, [this] { freeMemory(); });
-    }
-
     ob::PlannerStatus LatticeAStar::solveImpl(const ob::PlannerTerminationCondition &ptc)
     {
         checkValidity();
@@ -213,20 +171,10 @@ namespace avin::planning
             OMPL_ERROR("%s: not configured: %s", getName().c_str(), setupError_.c_str());
             return ob::PlannerStatus::CRASH;
         }
-        const ob::Goal *goal = pdef_->getGoal().get();
-        const ob::State *target = nullptr;
-        switch (detail::targetState(getName(), si_, goal, sampledGoal_, target))
-        {
-            case detail::GoalLookup::Unrecognized:
-                return ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
-            case detail::GoalLookup::Invalid:
-                return ob::PlannerStatus::INVALID_GOAL;
-            case detail::GoalLookup::Found:
-                break;
-        }
-        const ob::State *start = detail::firstValidStart(getName(), si_, pdef_);
-        if (start == nullptr)
-            return ob::PlannerStatus::INVALID_START;
+        const ob::State *start = nullptr, *target = nullptr;
+        ob::PlannerStatus status;
+        if (!findStartAndTarget(start, target, status))
+            return status;
 
         const auto &env = *world_->lattice;
         const LatticeFrame &frame = world_->frame;
@@ -317,13 +265,7 @@ namespace avin::planning
         if (appendGoal)
             path->append(target);
 
-        double distance = 0.0;
-        const bool satisfied = goal->isSatisfied(path->getState(path->getStateCount() - 1), &distance);
-        const bool approximate = !(appendGoal && satisfied);
-        for (std::size_t i = 0; i < path->getStateCount(); ++i)
-            solution_.push_back(si_->cloneState(path->getState(i)));
-        solutionExact_ = !approximate;
-        pdef_->addSolutionPath(path, approximate, approximate ? distance : 0.0, getName());
+        const bool approximate = addSolution(path, appendGoal);
         OMPL_INFORM(
             "%s: %s solution with %zu states, length %.4f m, %zu expansions (%.3f ms search, %.3f ms heuristic)",
             getName().c_str(), approximate ? "approximate" : "exact", path->getStateCount(), path->length(),
@@ -349,18 +291,10 @@ namespace avin::planning
 
     void LatticeAStar::getPlannerData(ob::PlannerData &data) const
     {
-        Planner::getPlannerData(data);
+        DiscreteSearchPlanner::getPlannerData(data);
         data.properties["generated INTEGER"] = std::to_string(generated_);
         const double cost = getLatticeCost();
         if (std::isfinite(cost))
             data.properties["lattice cost REAL"] = ompl::toString(cost);
-        if (solution_.empty())
-            return;
-        data.addStartVertex(ob::PlannerDataVertex(solution_.front()));
-        for (std::size_t i = 1; i < solution_.size(); ++i)
-            data.addEdge(ob::PlannerDataVertex(solution_[i - 1]), ob::PlannerDataVertex(solution_[i]),
-                         ob::PlannerDataEdge(), ob::Cost(si_->distance(solution_[i - 1], solution_[i])));
-        if (solutionExact_)
-            data.markGoalState(solution_.back());
     }
 }  // namespace avin::planning

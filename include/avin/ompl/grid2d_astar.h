@@ -1,12 +1,10 @@
 #pragma once
 // Grid2DAStar: 8-connected A* on the 2D grid world, as an OMPL planner.
-#include <atomic>
 #include <functional>
 #include <memory>
 #include <vector>
 
-#include <ompl/base/Planner.h>
-
+#include "avin/ompl/discrete_search_planner.h"
 #include "avin/ompl/grid2d_problem.h"
 #include "avin/search/astar.h"
 #include "avin/search/grid2d.h"
@@ -34,19 +32,14 @@ namespace avin::planning
        Minimum Cost Paths, IEEE TSSC 4(2), 1968.
     */
     /** \brief 8-connected grid A* */
-    class Grid2DAStar : public ompl::base::Planner
+    class Grid2DAStar : public DiscreteSearchPlanner
     {
     public:
         /** \brief Constructor; @p grid may be null (then taken from the validity checker). */
         explicit Grid2DAStar(const ompl::base::SpaceInformationPtr &si, GridPtr grid = nullptr);
         ~Grid2DAStar() override;
 
-        using Planner::solve;
-        ompl::base::PlannerStatus solve(const ompl::base::PlannerTerminationCondition &ptc) override;
-        void clear() override;
         void setup() override;
-        void getPlannerData(ompl::base::PlannerData &data) const override;
-        void setProblemDefinition(const ompl::base::ProblemDefinitionPtr &pdef) override;
 
         /** \brief The grid to plan on (in the frame of the state space). Takes effect at setup(). */
         void setGrid(GridPtr grid);
@@ -60,23 +53,6 @@ namespace avin::planning
         {
             return cornerCutting_;
         }
-        /** \brief Weighted A*: f = g + weight * h, weight >= 1. @throws std::invalid_argument otherwise. */
-        void setWeight(double weight);
-        double getWeight() const
-        {
-            return weight_;
-        }
-        /** \brief Cells expanded by the last solve() (live while it runs). */
-        std::size_t getExpansions() const
-        {
-            return expansions_.load(std::memory_order_relaxed);
-        }
-        /** \brief Seconds spent in the A* search of the last solve(). */
-        double getSearchTime() const
-        {
-            return searchTime_.load(std::memory_order_relaxed);
-        }
-
     protected:
         /** \brief One grid query, as solveImpl() hands it to searchGrid(). */
         struct GridQuery
@@ -108,12 +84,10 @@ namespace avin::planning
         {
         }
 
-        /** \brief The solve() body; exceptions are caught by solve(). */
-        ompl::base::PlannerStatus solveImpl(const ompl::base::PlannerTerminationCondition &ptc);
+        ompl::base::PlannerStatus solveImpl(const ompl::base::PlannerTerminationCondition &ptc) override;
         /** \brief Nearest free cell joined to @p state by a valid motion (the cell and its 8 neighbours). */
         bool findAnchor(const ompl::base::State *state, bool fromState, int &ix, int &iy, bool &exact,
                         bool &anyFree) const;
-        void freeMemory();
 
         GridPtr givenGrid_;
         GridPtr grid_;
@@ -121,14 +95,6 @@ namespace avin::planning
         std::unique_ptr<search::Grid2DEnvironment> env_;
         std::unique_ptr<search::AStar<search::Grid2DEnvironment>> astar_;
         bool cornerCutting_{false};
-        double weight_{1.0};
-        std::string setupError_;
-
-        ompl::base::State *sampledGoal_{nullptr};
-        std::vector<ompl::base::State *> solution_;
-        bool solutionExact_{false};
-        std::atomic<std::size_t> expansions_{0};
-        std::atomic<double> searchTime_{0.0};
     };
 
     /** \brief Shared pointer to a Grid2DAStar. */

@@ -6,8 +6,7 @@
 #include <string>
 #include <vector>
 
-#include <ompl/base/Planner.h>
-
+#include "avin/ompl/discrete_search_planner.h"
 #include "avin/ompl/footprint_world.h"
 #include "avin/ompl/lattice_frame.h"
 #include "avin/search/astar.h"
@@ -44,20 +43,16 @@ namespace avin::planning
        the Heuristic Determination of Minimum Cost Paths, IEEE TSSC 4(2), 1968.
     */
     /** \brief A* over the SE(2) footprint lattice */
-    class LatticeAStar : public ompl::base::Planner
+    class LatticeAStar : public DiscreteSearchPlanner
     {
     public:
         /** \brief Constructor; @p world may be null (then taken from the validity checker in setup()). */
         explicit LatticeAStar(const ompl::base::SpaceInformationPtr &si, FootprintWorldPtr world = nullptr);
         ~LatticeAStar() override;
 
-        using Planner::solve;
-        ompl::base::PlannerStatus solve(const ompl::base::PlannerTerminationCondition &ptc) override;
         void clear() override;
         void setup() override;
         void getPlannerData(ompl::base::PlannerData &data) const override;
-        /** \brief Also forgets a goal state sampled from the previous problem's goal region. */
-        void setProblemDefinition(const ompl::base::ProblemDefinitionPtr &pdef) override;
 
         /** \brief The world to plan in (map, footprint, lattice). Takes effect at the next setup(). */
         void setWorld(FootprintWorldPtr world);
@@ -74,29 +69,10 @@ namespace avin::planning
         /** \brief The heuristic's name. */
         std::string getHeuristic() const;
 
-        /** \brief Weighted A*: f = g + weight * h, weight >= 1 (1 = optimal on the lattice).
-            @throws std::invalid_argument for weight < 1 or non-finite. */
-        void setWeight(double weight);
-        /** \brief The heuristic weight. */
-        double getWeight() const
-        {
-            return weight_;
-        }
-
-        /** \brief States expanded by the last solve() (live while it runs). */
-        std::size_t getExpansions() const
-        {
-            return expansions_.load(std::memory_order_relaxed);
-        }
         /** \brief Successors generated (pushed on OPEN) by the last solve(). */
         std::size_t getGenerated() const
         {
             return generated_;
-        }
-        /** \brief Seconds spent in the A* search of the last solve(). */
-        double getSearchTime() const
-        {
-            return searchTime_.load(std::memory_order_relaxed);
         }
         /** \brief Seconds spent building the heuristic of the last solve(). */
         double getHeuristicTime() const
@@ -139,30 +115,20 @@ namespace avin::planning
             replace it (AVINGuidedSearch). Sets the heuristic time. */
         virtual LatticeOutcome searchLattice(const LatticeQuery &query);
 
-        /** \brief The solve() body; exceptions are caught by solve(). */
-        ompl::base::PlannerStatus solveImpl(const ompl::base::PlannerTerminationCondition &ptc);
+        ompl::base::PlannerStatus solveImpl(const ompl::base::PlannerTerminationCondition &ptc) override;
         /** \brief Finds the nearest valid lattice pose connected to @p state by a valid motion (from
             the state when @p fromState, else to it). Sets @p exact when the pose equals the state. */
         bool findAnchor(const ompl::base::State *state, bool fromState, LatticePose &pose, bool &exact,
                         bool &anyValidPose) const;
-        /** \brief Frees the solution states and per-query data. */
-        void freeMemory();
+        /** \brief Frees the solution states and the lattice path. */
+        void freeMemory() override;
 
         FootprintWorldPtr world_;
         FootprintWorldPtr givenWorld_;
         std::unique_ptr<search::AStar<search::SE2LatticeEnvironment>> astar_;
         search::SE2Heuristic::Kind heuristic_{search::SE2Heuristic::Kind::Dijkstra2DTurn};
-        double weight_{1.0};
-        std::string setupError_;
-
-        ompl::base::State *sampledGoal_{nullptr};
-        std::vector<ompl::base::State *> solution_;
         std::vector<LatticePose> latticePath_;
-        bool solutionExact_{false};
-
-        std::atomic<std::size_t> expansions_{0};
         std::size_t generated_{0};
-        std::atomic<double> searchTime_{0.0};
         std::atomic<double> heuristicTime_{0.0};
         std::atomic<double> latticeCost_;
     };
