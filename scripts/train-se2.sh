@@ -12,6 +12,9 @@ DATA=${DATA:-data}
 THREADS=${THREADS:-2}
 [ -f "$DATA/se2_${SIZE}_train.avds" ] || "$AVIN" generate --kind se2 --size "$SIZE" --seed 1 --out "$DATA"
 export OMP_WAIT_POLICY=PASSIVE
+# LibTorch's BLAS (OpenBLAS) would start its own spinning thread beside the intra-op threads (CPU
+# time that counts against the budget without training anything).
+export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
 exec "$AVIN" train --arch AVINSE2 --size "$SIZE" --train "$DATA/se2_${SIZE}_train.avds" \
   --val "$DATA/se2_${SIZE}_val.avds" --out "models/avinse2_se2_${SIZE}.pt" --schedule cyclic --epochs 1500 \
   --cpu-budget-min "$BUDGET" --validate-every 5 --val-envs 100 --checkpoint-min 5 --threads "$THREADS" --seed 1 \

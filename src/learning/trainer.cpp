@@ -49,6 +49,25 @@ namespace avin::learning
             return s.str();
         }
 
+        /** One line of the training history (<out>.history.csv): the epoch's training figures, and
+         *  the validation's when it ran (empty fields otherwise). */
+        std::string historyRow(int epoch, double cpu, double wall, double lr, double loss, double acc,
+                               const EvalMetrics *m)
+        {
+            char b[256];
+            int n = std::snprintf(b, sizeof b, "%d,%.1f,%.1f,%.6g,%.6f,%.6f", epoch, cpu, wall, lr, loss, acc);
+            if (m)
+                std::snprintf(b + n, sizeof b - static_cast<std::size_t>(n), ",%.6f,%.6f,%.6f", m->success, m->accuracy,
+                              m->pathDifference);
+            else
+                std::snprintf(b + n, sizeof b - static_cast<std::size_t>(n), ",,,");
+            return b;
+        }
+
+        constexpr const char *HISTORY_HEADER =
+            "epoch,cpu_seconds,wall_seconds,learning_rate,loss,train_accuracy,val_success,val_accuracy,"
+            "val_path_difference\n";
+
         std::string fmtDuration(double s)
         {
             char b[64];
@@ -158,6 +177,8 @@ namespace avin::learning
 
         const std::string ckpt = o.checkpoint.empty() ? o.output + ".ckpt" : o.checkpoint;
         TrainSummary sum;
+        std::string history;  // the rows of <out>.history.csv up to the current epoch (no header)
+        const std::string historyFile = o.output + ".history.csv";
         int startEpoch = 0;
         double cpuBefore = 0, wallBefore = 0;
         const std::string fp = fingerprint(o);
@@ -198,6 +219,10 @@ namespace avin::learning
             sum.bestSuccess = readD("best_success");
             sum.bestAccuracy = readD("best_accuracy");
             sum.bestEpoch = static_cast<int>(readD("best_epoch"));
+            // Checkpoints written before the history was kept have none: it starts here.
+            c10::IValue h;
+            if (a.try_read("history", h) && h.isString())
+                history = h.toStringRef();
             std::fprintf(stderr, "resuming %s at epoch %d (%.0f s CPU so far)\n", ckpt.c_str(), startEpoch, cpuBefore);
         }
 
@@ -222,6 +247,7 @@ namespace avin::learning
             a.write("best_success", c10::IValue(sum.bestSuccess));
             a.write("best_accuracy", c10::IValue(sum.bestAccuracy));
             a.write("best_epoch", c10::IValue(static_cast<double>(sum.bestEpoch)));
+            a.write("history", c10::IValue(history));
             std::ostringstream bytes;
             a.save_to(bytes);
             writeFileAtomic(ckpt, bytes.str());
@@ -269,6 +295,7 @@ namespace avin::learning
             card["training"]["threads"] = o.threads;
             card["training"]["device"] = o.device;
             card["training"]["samples_per_second"] = samplesPerSec;
+            card["training"]["history_file"] = std::filesystem::path(historyFile).filename().string();
             char host[256] = {0};
             gethostname(host, sizeof host - 1);
             card["training"]["machine"] = std::string(host) + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads";
@@ -392,6 +419,9 @@ namespace avin::learning
                 model.save(o.output);
                 writeCard(nullptr);
             }
+            history += historyRow(epoch, cpuNow(), wallNow(), lr, lastLoss, lastAcc, validateNow ? &m : nullptr) + "\n";
+            if (validateNow)
+                writeFileAtomic(historyFile, HISTORY_HEADER + history);
             // Time left: the smaller of the epoch limit and the CPU budget.
             const double perEpochCpu = (cpuNow() - cpuBefore) / std::max(1, epoch - startEpoch);
             double left = perEpochCpu * (o.epochs - epoch) / std::max(1, o.threads);
@@ -417,6 +447,7 @@ namespace avin::learning
             model.save(o.output);
             writeCard(&m);
         }
+        writeFileAtomic(historyFile, HISTORY_HEADER + history);
         sum.epochsDone = epoch;
         sum.cpuSeconds = cpuNow();
         sum.wallSeconds = wallNow();

@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "avin/data/dataset.h"
 #include "avin/grid/error.h"
@@ -111,6 +112,39 @@ TEST(Training, KilledAndResumedRunEndsWithTheSameWeights)
     std::string text((std::istreambuf_iterator<char>(card)), std::istreambuf_iterator<char>());
     EXPECT_NE(text.find("\"schedule\": \"cyclic\""), std::string::npos);
     EXPECT_NE(text.find("AVIN2D"), std::string::npos);
+    EXPECT_NE(text.find("\"history_file\": \"straight.pt.history.csv\""), std::string::npos);
+
+    // The training history survives the resume: one row per epoch, the same losses and validation
+    // figures as the uninterrupted run (times differ).
+    auto rows = [](const std::string &file) {
+        std::ifstream in(file);
+        std::vector<std::vector<std::string>> out;
+        std::string line;
+        while (std::getline(in, line))
+        {
+            std::vector<std::string> fields;
+            std::stringstream ss(line);
+            std::string f;
+            while (std::getline(ss, f, ','))
+                fields.push_back(f);
+            if (!line.empty() && line.back() == ',')
+                fields.emplace_back();
+            out.push_back(fields);
+        }
+        return out;
+    };
+    const auto ha = rows(straight.output + ".history.csv"), hb = rows(resumed.output + ".history.csv");
+    ASSERT_EQ(ha.size(), 5u) << "header + 4 epochs";
+    ASSERT_EQ(hb.size(), ha.size());
+    EXPECT_EQ(ha[0][0], "epoch");
+    for (std::size_t r = 1; r < ha.size(); ++r)
+    {
+        ASSERT_EQ(ha[r].size(), 9u) << "row " << r;
+        ASSERT_EQ(hb[r].size(), 9u) << "row " << r;
+        EXPECT_EQ(ha[r][0], std::to_string(r));
+        for (const std::size_t c : {0u, 3u, 4u, 5u, 6u, 7u, 8u})  // all but the CPU and wall times
+            EXPECT_EQ(ha[r][c], hb[r][c]) << "row " << r << " column " << ha[0][c];
+    }
 }
 
 TEST(Training, ResumingWithOtherOptionsIsRefused)
