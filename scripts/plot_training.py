@@ -42,10 +42,12 @@ def label_for(path):
 
 def load(path):
     try:
-        with open(path, newline="") as f:
+        with open(path, newline="", encoding="ascii") as f:
             rows = list(csv.reader(f))
     except OSError as e:
         sys.exit("plot_training: %s: %s" % (path, e.strerror))
+    except (UnicodeDecodeError, csv.Error):
+        sys.exit("plot_training: %s: not a training history (not a CSV text file)" % path)
     if not rows or rows[0] != COLUMNS:
         sys.exit("plot_training: %s: not a training history (expected the header %s)" % (path, ",".join(COLUMNS)))
     out = {c: [] for c in COLUMNS}

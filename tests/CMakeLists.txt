@@ -56,3 +56,10 @@ if(TARGET avin_ompl)
     endif()
   endif()
 endif()
+
+# The learning-curve plotter (scripts/plot_training.py): good and hostile histories.
+find_program(AVIN_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(AVIN_SYSTEM_PYTHON)
+  add_test(NAME plot_training_script
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_plot_training.sh ${PROJECT_SOURCE_DIR}/scripts/plot_training.py)
+endif()
