@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Trains the shipped 2D models (resumable: rerun the same command to continue from the checkpoint).
 # Usage: scripts/train-2d.sh ARCH KIND [CPU_BUDGET_MIN]   e.g. scripts/train-2d.sh AVIN2D grid2d 120
+# Environment: THREADS (intra-op threads, 2), FEATURES (hidden reward features, 150 = the paper; other
+# widths write models/<arch>_<kind>_<size>_f<FEATURES>.pt), AVIN (the avin binary), DATA (dataset folder),
+# SIZE (32), OPENBLAS_NUM_THREADS (1).
 # The datasets are regenerated deterministically (seed 1) when missing.
 set -euo pipefail
 cd "$(dirname "$0")/.."

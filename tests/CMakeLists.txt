@@ -60,6 +60,12 @@ endif()
 # The learning-curve plotter (scripts/plot_training.py): good and hostile histories.
 find_program(AVIN_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(AVIN_SYSTEM_PYTHON)
+  execute_process(COMMAND ${AVIN_SYSTEM_PYTHON} -c "import matplotlib" RESULT_VARIABLE avin_no_matplotlib
+                  OUTPUT_QUIET ERROR_QUIET)
+endif()
+if(AVIN_SYSTEM_PYTHON AND avin_no_matplotlib EQUAL 0)
   add_test(NAME plot_training_script
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_plot_training.sh ${PROJECT_SOURCE_DIR}/scripts/plot_training.py)
+else()
+  message(STATUS "plot_training_script test skipped: /usr/bin/python3 with matplotlib not found")
 endif()

@@ -51,17 +51,29 @@ namespace avin::learning
 
         /** One line of the training history (<out>.history.csv): the epoch's training figures, and
          *  the validation's when it ran (empty fields otherwise). */
+        std::string number(const char *fmt, double v)
+        {
+            char b[64];
+            std::snprintf(b, sizeof b, fmt, v);
+            return b;
+        }
+
+        /** The validation fields of a history row (",success,accuracy,path difference", or ",,,"). */
+        std::string validationFields(const EvalMetrics *m)
+        {
+            if (!m)
+                return ",,,";
+            return "," + number("%.6f", m->success) + "," + number("%.6f", m->accuracy) + "," +
+                   number("%.6f", m->pathDifference);
+        }
+
+        /** One line of the training history (<out>.history.csv): the epoch's training figures, and
+         *  the validation's when it ran (empty fields otherwise). */
         std::string historyRow(int epoch, double cpu, double wall, double lr, double loss, double acc,
                                const EvalMetrics *m)
         {
-            char b[256];
-            int n = std::snprintf(b, sizeof b, "%d,%.1f,%.1f,%.6g,%.6f,%.6f", epoch, cpu, wall, lr, loss, acc);
-            if (m)
-                std::snprintf(b + n, sizeof b - static_cast<std::size_t>(n), ",%.6f,%.6f,%.6f", m->success, m->accuracy,
-                              m->pathDifference);
-            else
-                std::snprintf(b + n, sizeof b - static_cast<std::size_t>(n), ",,,");
-            return b;
+            return std::to_string(epoch) + "," + number("%.1f", cpu) + "," + number("%.1f", wall) + "," +
+                   number("%.6g", lr) + "," + number("%.6f", loss) + "," + number("%.6f", acc) + validationFields(m);
         }
 
         constexpr const char *HISTORY_HEADER =
@@ -420,8 +432,7 @@ namespace avin::learning
                 writeCard(nullptr);
             }
             history += historyRow(epoch, cpuNow(), wallNow(), lr, lastLoss, lastAcc, validateNow ? &m : nullptr) + "\n";
-            if (validateNow)
-                writeFileAtomic(historyFile, HISTORY_HEADER + history);
+            writeFileAtomic(historyFile, HISTORY_HEADER + history);  // small; kept current every epoch
             // Time left: the smaller of the epoch limit and the CPU budget.
             const double perEpochCpu = (cpuNow() - cpuBefore) / std::max(1, epoch - startEpoch);
             double left = perEpochCpu * (o.epochs - epoch) / std::max(1, o.threads);
@@ -435,7 +446,6 @@ namespace avin::learning
                 o.checkpointMinutes * 60.0)
                 saveCheckpoint(epoch);
         }
-        saveCheckpoint(epoch);
         if (!o.validationSet.empty() && sum.bestEpoch < 0)
         {
             // Budget ended before any validation: validate what we have.
@@ -443,10 +453,16 @@ namespace avin::learning
             sum.bestSuccess = m.success;
             sum.bestAccuracy = m.accuracy;
             sum.bestEpoch = epoch;
+            // The last row of the history gets this validation's figures.
+            const auto lastRow = history.rfind(",,,\n");
+            if (lastRow != std::string::npos && lastRow + 4 == history.size())
+                history.replace(lastRow, 4, validationFields(&m) + "\n");
             impl->net->eval();
             model.save(o.output);
             writeCard(&m);
         }
+        // After the fallback validation: a resume knows that model as the best so far.
+        saveCheckpoint(epoch);
         writeFileAtomic(historyFile, HISTORY_HEADER + history);
         sum.epochsDone = epoch;
         sum.cpuSeconds = cpuNow();

@@ -147,6 +147,39 @@ TEST(Training, KilledAndResumedRunEndsWithTheSameWeights)
     }
 }
 
+TEST(Training, BudgetSpentBeforeAnyValidationStillValidatesAndRecordsTheModel)
+{
+    const auto dir = tempDir();
+    auto o = tinyOptions((dir / "budget.pt").string());
+    o.resume = false;
+    o.epochs = 3;
+    o.validateEvery = 100;     // no scheduled validation before the budget ends
+    o.cpuBudgetSeconds = 1e-6;  // spent before the first epoch
+    const auto s = train(o);
+    EXPECT_TRUE(s.stoppedByBudget);
+    EXPECT_EQ(s.epochsDone, 0);
+    EXPECT_EQ(s.bestEpoch, 0) << "the untrained model is validated and kept";
+    EXPECT_NO_THROW(Model::load(o.output));
+    std::ifstream history(o.output + ".history.csv");
+    std::string header, row;
+    ASSERT_TRUE(std::getline(history, header));
+    EXPECT_EQ(header.rfind("epoch,cpu_seconds,", 0), 0u) << header;
+    EXPECT_FALSE(std::getline(history, row)) << "no epoch ran: " << row;
+
+    // The checkpoint knows that validation: a resume with budget left trains on and keeps the
+    // figures of every epoch.
+    o.resume = true;
+    o.cpuBudgetSeconds = 0;
+    o.validateEvery = 1;
+    const auto r = train(o);
+    EXPECT_EQ(r.epochsDone, 3);
+    std::ifstream again(o.output + ".history.csv");
+    int rows = -1;
+    for (std::string line; std::getline(again, line);)
+        ++rows;
+    EXPECT_EQ(rows, 3);
+}
+
 TEST(Training, ResumingWithOtherOptionsIsRefused)
 {
     const auto dir = tempDir();
