@@ -51,6 +51,7 @@
 #include "avin/learning/evaluator.h"
 #include "avin/learning/model.h"
 #include "avin/search/grid2d.h"
+#include "avin_se2.h"
 #include "model_impl.h"
 #include "networks.h"
 
@@ -548,6 +549,8 @@ namespace
     /// zero-initialised value-transition kernels randomised so that the value path matters) and
     /// DIR/ARCH_S.bin = int32 B, int32 S, B*S*S occupancy floats, B*S*S goal floats, B*8 logits
     /// (little-endian), the logits from Model::logits on the first B start windows of the tasks.
+    void writeGoldenSe2(const std::string &dir);
+
     void writeGolden(const std::string &dir)
     {
         std::filesystem::create_directories(dir);
@@ -585,6 +588,71 @@ namespace
                 std::fclose(f);
                 std::printf("golden: %s.{pt,bin} (%d windows)\n", base.c_str(), B);
             }
+        writeGoldenSe2(dir);
+    }
+
+    /// The same for AVIN-SE2 at 32 x 32 (pytorch_reference_se2.py --golden): DIR/AVINSE2_32.pt and
+    /// DIR/AVINSE2_32.bin = int32 B, S, L; B*S*S occupancy, B*S*S goal (orientation index 1..16 at
+    /// the goal) floats; B int32 start headings; B*10 logits; per level int32 rows, side and the
+    /// footprint kernel's rows*side*side floats (the kernels are not in the model file: they are
+    /// rebuilt from the footprint). Windows from a small generated SE(2) dataset, the start heading
+    /// of window b set to (3 b) mod 16 so that several headings are covered.
+    void writeGoldenSe2(const std::string &dir)
+    {
+        constexpr int size = 32;
+        Model model = Model::create(NetworkConfig::defaults(Arch::AVINSE2, size), MODEL_SEED);
+        {
+            torch::NoGradGuard ng;
+            torch::manual_seed(7);
+            for (auto &p : model.impl()->net->named_parameters())
+                if (p.key().find("transition") != std::string::npos)
+                    p.value().copy_(0.3 * torch::randn(p.value().sizes()));
+        }
+        const std::string base = dir + "/AVINSE2_" + std::to_string(size);
+        model.save(base + ".pt");
+        avin::data::GenerateOptions g;
+        g.kind = avin::data::DatasetKind::SE2;
+        g.size = size;
+        g.numEnvironments = 2;
+        g.threads = 1;
+        g.seed = 3;
+        const auto ds = avin::data::generateDataset(g);
+        const auto tasks = avin::learning::rolloutTasks(ds);
+        const int B = static_cast<int>(std::min<std::size_t>(tasks.size(), 8));
+        avin::data::WindowBatch w;
+        w.resize(size, B);
+        for (int b = 0; b < B; ++b)
+        {
+            auto start = tasks[static_cast<std::size_t>(b)].start;
+            start.h = (3 * b) % ds.numHeadings;
+            avin::data::fillWindow(*tasks[static_cast<std::size_t>(b)].map, start, tasks[static_cast<std::size_t>(b)].goal,
+                                   true, w, b);
+        }
+        std::vector<float> logits;
+        model.logits(w, logits);
+        const auto *net = dynamic_cast<const avin::learning::AvinSe2Impl *>(model.impl()->net.ptr().get());
+        if (!net)
+            throw std::runtime_error("AVINSE2 model without an AvinSe2Impl");
+        const int L = model.config().levels;
+        std::FILE *f = std::fopen((base + ".bin").c_str(), "wb");
+        if (!f)
+            throw std::runtime_error("cannot write " + base + ".bin");
+        const std::int32_t header[3] = {B, size, L};
+        std::fwrite(header, sizeof header, 1, f);
+        std::fwrite(w.occupancy.data(), sizeof(float), w.occupancy.size(), f);
+        std::fwrite(w.goal.data(), sizeof(float), w.goal.size(), f);
+        std::vector<std::int32_t> headings(w.heading.begin(), w.heading.begin() + B);
+        std::fwrite(headings.data(), sizeof(std::int32_t), headings.size(), f);
+        std::fwrite(logits.data(), sizeof(float), logits.size(), f);
+        for (int l = 1; l <= L; ++l)
+        {
+            const torch::Tensor k = net->footprintKernel(l).to(torch::kFloat32).contiguous();
+            const std::int32_t dims[2] = {static_cast<std::int32_t>(k.size(0)), static_cast<std::int32_t>(k.size(2))};
+            std::fwrite(dims, sizeof dims, 1, f);
+            std::fwrite(k.data_ptr<float>(), sizeof(float), static_cast<std::size_t>(k.numel()), f);
+        }
+        std::fclose(f);
+        std::printf("golden: %s.{pt,bin} (%d windows)\n", base.c_str(), B);
     }
 
     // ---------------------------------------------------------------------------- summary --

@@ -24,6 +24,9 @@ Install (Debian 12; not part of scripts/install-deps.sh):
   apt-get install -y --no-install-recommends python3-torch
 Run:
   /usr/bin/python3 benchmarks/pytorch_reference_se2.py [--steps 8] [--calls 100] [--threads 2]
+Cross-check with the C++ module (same weights and footprint kernels, logits compared):
+  build/benchmarks/bench_learning --avin_golden=/tmp/golden
+  /usr/bin/python3 benchmarks/pytorch_reference_se2.py --golden /tmp/golden
 """
 import argparse
 import math
@@ -223,13 +226,53 @@ def windows(batch, size, gen):
     return occ, goal, heading, labels
 
 
+def golden(directory):
+    """The C++ module's logits (bench_learning --avin_golden=DIR) against this port's, same weights
+    and the C++ footprint kernels. Returns (max |difference|, max |C++ logit|)."""
+    import struct
+    base = f"{directory}/AVINSE2_32"
+    raw = open(base + ".bin", "rb").read()
+    B, S, L = struct.unpack("<iii", raw[:12])
+    off = 12
+    take = lambda n, dtype: torch.frombuffer(bytearray(raw[off:off + 4 * n]), dtype=dtype)
+    occ = take(B * S * S, torch.float32).view(B, 1, S, S); off += 4 * B * S * S
+    goal = take(B * S * S, torch.float32).view(B, 1, S, S); off += 4 * B * S * S
+    heading = take(B, torch.int32).long(); off += 4 * B
+    cpp = take(B * ACTIONS, torch.float32).view(B, ACTIONS); off += 4 * B * ACTIONS
+    kernels = []
+    for _ in range(L):
+        rows, side = struct.unpack("<ii", raw[off:off + 8]); off += 8
+        kernels.append(take(rows * side * side, torch.float32).view(rows, 1, side, side)); off += 4 * rows * side * side
+    if off != len(raw):
+        sys.exit(f"{base}.bin: {len(raw) - off} trailing bytes (not a bench_learning golden file?)")
+    net = AvinSe2(S=S, levels=L, radii=tuple(k.size(2) // 2 for k in kernels))
+    state = {k[len("network."):]: v for k, v in torch.jit.load(base + ".pt").state_dict().items()}
+    missing, unexpected = net.load_state_dict(state, strict=False)
+    params = {n for n, _ in net.named_parameters()}
+    if unexpected or params & set(missing):
+        sys.exit(f"{base}.pt: parameters differ from the port's: missing {sorted(params & set(missing))}, "
+                 f"unexpected {sorted(unexpected)}")
+    for l, k in enumerate(kernels, start=1):
+        getattr(net, f"footprint{l}").copy_(k)
+    net.eval()
+    with torch.no_grad():
+        ours = net(occ, goal, heading)
+    return (ours - cpp).abs().max().item(), cpp.abs().max().item()
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--golden", metavar="DIR",
+                    help="only compare with the C++ logits of bench_learning --avin_golden=DIR, then exit")
     ap.add_argument("--size", type=int, default=32)
     ap.add_argument("--steps", type=int, default=8, help="timed training steps (after 2 warm-up steps)")
     ap.add_argument("--calls", type=int, default=100, help="timed batch-1 calls (after 10 warm-up calls)")
     ap.add_argument("--threads", type=int, default=2, help="training threads (batch-1 calls use 1)")
     a = ap.parse_args()
+    if a.golden:
+        diff, scale = golden(a.golden)
+        print(f"AVINSE2 32 golden: max |logit difference| C++ vs this port {diff:.3g} (logits up to {scale:.3g})")
+        return 0 if diff <= 1e-4 * max(1.0, scale) else 1
     torch.manual_seed(1)
     net = AvinSe2(S=a.size)
     params = sum(p.numel() for p in net.parameters())

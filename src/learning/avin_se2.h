@@ -154,6 +154,11 @@ namespace avin::learning
         {
             return padding_;
         }
+        /// The fixed footprint kernel of level @p level (1-based): [F_l O_l, 1, k, k], depthwise.
+        const torch::Tensor &footprintKernel(int level) const
+        {
+            return footprintKernel_.at(static_cast<std::size_t>(level - 1));
+        }
         /// Hidden conv widths and kernel sizes of level @p level (1-based), in order.
         static std::vector<std::pair<int, int>> hiddenLayers(int level, int features);
 
