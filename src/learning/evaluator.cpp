@@ -57,6 +57,14 @@ namespace avin::learning
 
     EvalMetrics evaluate(const Model &model, const data::Dataset &ds, const EvalOptions &opt)
     {
+        if (opt.threads < 1 || opt.threads > 1024)
+            throw InputError("--threads", "", "must be in 1..1024, got " + std::to_string(opt.threads));
+        if (opt.timedTasks < 0)
+            throw InputError("--timed", "", "must be >= 0 (0 = no timing), got " + std::to_string(opt.timedTasks));
+        if (opt.maxEnvironments < 0)
+            throw InputError("--max-envs", "", "must be >= 0 (0 = all), got " + std::to_string(opt.maxEnvironments));
+        if (opt.maxBatch < 1)
+            throw InputError("evaluate options", "maxBatch", "must be >= 1, got " + std::to_string(opt.maxBatch));
         checkDatasetFitsNetwork(ds, model.config(), "evaluate: dataset");
         const bool se2 = ds.kind == data::DatasetKind::SE2;
         Model::setThreads(opt.threads);
@@ -155,6 +163,8 @@ namespace avin::learning
 
     data::Dataset datasetFromMovingAI(const std::string &mapPath, const std::string &scenPath, int maxTasks)
     {
+        if (maxTasks < 0)
+            throw InputError("--max-tasks", "", "must be >= 0 (0 = all), got " + std::to_string(maxTasks));
         const auto map = grid::loadMovingAIMap(mapPath);
         const auto entries = grid::loadMovingAIScen(scenPath);
         data::Dataset ds;

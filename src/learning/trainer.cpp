@@ -129,6 +129,18 @@ namespace avin::learning
             throw InputError("--batch", "", "must be in 1..65536");
         if (!(o.learningRate > 0) || o.cycleEpochs < 1 || !(o.cycleGrowth >= 1.0) || !(o.cycleDecay > 0))
             throw InputError("training options", "", "learning rate must be > 0, cycle length >= 1, growth >= 1, decay > 0");
+        if (o.epochs < 1)
+            throw InputError("--epochs", "", "must be >= 1, got " + std::to_string(o.epochs));
+        if (!(o.cpuBudgetSeconds >= 0) || !std::isfinite(o.cpuBudgetSeconds))
+            throw InputError("--cpu-budget-min", "", "must be >= 0 (0 = no budget)");
+        if (o.validateEvery < 1)
+            throw InputError("--validate-every", "", "must be >= 1 epoch, got " + std::to_string(o.validateEvery));
+        if (o.validationEnvironments < 0)
+            throw InputError("--val-envs", "", "must be >= 0 (0 = all), got " + std::to_string(o.validationEnvironments));
+        if (!(o.checkpointMinutes >= 0) || !std::isfinite(o.checkpointMinutes))
+            throw InputError("--checkpoint-min", "", "must be >= 0 (0 = after every epoch)");
+        if (o.threads < 1 || o.threads > 1024)
+            throw InputError("--threads", "", "must be in 1..1024, got " + std::to_string(o.threads));
         if (o.output.empty())
             throw InputError("--out", "", "an output model path is required");
         o.network.validate();

@@ -1,7 +1,9 @@
 // Training, resume, schedules, model files and evaluation of the learning layer.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <sstream>
 
@@ -180,6 +182,38 @@ TEST(Training, BudgetSpentBeforeAnyValidationStillValidatesAndRecordsTheModel)
     EXPECT_EQ(rows, 3);
 }
 
+TEST(Training, BadOptionsAreRefusedNamingTheOption)
+{
+    const auto dir = tempDir();
+    const std::vector<std::pair<std::string, std::function<void(TrainOptions &)>>> cases = {
+        {"--epochs", [](TrainOptions &o) { o.epochs = 0; }},
+        {"--cpu-budget-min", [](TrainOptions &o) { o.cpuBudgetSeconds = -180; }},
+        {"--cpu-budget-min", [](TrainOptions &o) { o.cpuBudgetSeconds = std::nan(""); }},
+        {"--validate-every", [](TrainOptions &o) { o.validateEvery = 0; }},
+        {"--val-envs", [](TrainOptions &o) { o.validationEnvironments = -1; }},
+        {"--checkpoint-min", [](TrainOptions &o) { o.checkpointMinutes = -1; }},
+        {"--threads", [](TrainOptions &o) { o.threads = 0; }},
+        {"--batch", [](TrainOptions &o) { o.batchSize = 0; }},
+        {"--schedule", [](TrainOptions &o) { o.schedule = "sawtooth"; }},
+    };
+    for (const auto &[option, spoil] : cases)
+    {
+        auto o = tinyOptions((dir / "bad.pt").string());
+        o.resume = false;
+        spoil(o);
+        try
+        {
+            train(o);
+            ADD_FAILURE() << option << ": accepted";
+        }
+        catch (const InputError &e)
+        {
+            EXPECT_NE(std::string(e.what()).find(option), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_FALSE(std::filesystem::exists(dir / "bad.pt")) << "a refused run wrote a model";
+}
+
 TEST(Training, ResumingWithOtherOptionsIsRefused)
 {
     const auto dir = tempDir();
@@ -260,6 +294,32 @@ TEST(ModelFiles, BadFilesGiveErrorsNamingTheProblem)
     const auto foreignPath = (dir / "foreign.pt").string();
     foreign.save_to(foreignPath);
     expectError(foreignPath, nullptr, "not an AVIN model");
+}
+
+TEST(Evaluation, BadOptionsAreRefusedNamingTheOption)
+{
+    const auto ds = data::loadDataset(tinyData().second);
+    const Model m = Model::create(NetworkConfig::defaults(NetworkConfig::Arch::HVIN, 16), 3);
+    const std::vector<std::pair<std::string, std::function<void(EvalOptions &)>>> cases = {
+        {"--threads", [](EvalOptions &o) { o.threads = 0; }},
+        {"--timed", [](EvalOptions &o) { o.timedTasks = -1; }},
+        {"--max-envs", [](EvalOptions &o) { o.maxEnvironments = -2; }},
+        {"maxBatch", [](EvalOptions &o) { o.maxBatch = 0; }},
+    };
+    for (const auto &[option, spoil] : cases)
+    {
+        EvalOptions eo;
+        spoil(eo);
+        try
+        {
+            evaluate(m, ds, eo);
+            ADD_FAILURE() << option << ": accepted";
+        }
+        catch (const InputError &e)
+        {
+            EXPECT_NE(std::string(e.what()).find(option), std::string::npos) << e.what();
+        }
+    }
 }
 
 TEST(Evaluation, MetricsAreConsistentAndRolloutsFollowTheRules)
