@@ -31,9 +31,9 @@ namespace avin::cli
         auto *cmd = app.add_subcommand("generate", "Generate expert datasets: <out>/<kind>_<size>_{train,val,test}.avds");
         cmd->add_option("--kind", o->kind, "grid2d (random obstacles) | maze2d | se2 (Centauro footprint)")->capture_default_str();
         cmd->add_option("--size", o->size, "map side S (16, 32, 64, 128)")->capture_default_str();
-        cmd->add_option("--train", o->train, "training environments")->capture_default_str();
-        cmd->add_option("--val", o->val, "validation environments")->capture_default_str();
-        cmd->add_option("--test", o->test, "test environments")->capture_default_str();
+        cmd->add_option("--train", o->train, "training environments (0 = skip the split)")->capture_default_str();
+        cmd->add_option("--val", o->val, "validation environments (0 = skip)")->capture_default_str();
+        cmd->add_option("--test", o->test, "test environments (0 = skip)")->capture_default_str();
         cmd->add_option("--tasks", o->tasks, "tasks (goals) per environment")->capture_default_str();
         cmd->add_option("--seed", o->seed, "seed; each split uses a seed derived from it")->capture_default_str();
         cmd->add_option("--threads", o->threads, "worker threads (0 = all cores)")->capture_default_str();
@@ -43,6 +43,10 @@ namespace avin::cli
         cmd->add_option("--out", o->outDir, "output directory")->capture_default_str();
         cmd->add_flag("--quiet", o->quiet, "no progress output");
         cmd->callback([o]() {
+            for (const auto &[name, value] : {std::pair<const char *, int>{"--train", o->train}, {"--val", o->val},
+                                              {"--test", o->test}, {"--threads", o->threads}})
+                if (value < 0)
+                    throw InputError(name, "", "must be >= 0, got " + std::to_string(value));
             data::GenerateOptions g;
             g.kind = data::parseKind(o->kind);
             g.size = o->size;
