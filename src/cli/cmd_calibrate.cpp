@@ -30,6 +30,8 @@ namespace avin::cli
         cmd->callback([o]() {
             if (o->maxEnvs < 1)
                 throw InputError("avin calibrate", "--max-envs", "must be >= 1");
+            if (o->threads < 1 || o->threads > 1024)
+                throw InputError("avin calibrate", "--threads", "must be in 1..1024, got " + std::to_string(o->threads));
             learning::Model::setThreads(o->threads);
             const auto model = learning::Model::load(o->model);
             const auto train = data::loadDataset(o->train);
