@@ -88,7 +88,7 @@ def main():
     ax_l.set(xlabel=xlabel, ylabel="weighted cross-entropy", title="training loss")
     for ax in (ax_s, ax_l):
         ax.grid(alpha=0.3)
-    ax_s.legend(fontsize=7, loc="lower right")
+    ax_s.legend(fontsize=7, loc="center right")
     fig.tight_layout()
     tmp = args.out + ".tmp.png"
     fig.savefig(tmp, dpi=110)
