@@ -545,53 +545,23 @@ namespace
     }
 
     // ----------------------------------------------------------------------------- golden --
-    /// For the PyTorch reference's cross-check: per network, a model file (seed 1, the
-    /// zero-initialised value-transition kernels randomised so that the value path matters) and
-    /// DIR/ARCH_S.bin = int32 B, int32 S, B*S*S occupancy floats, B*S*S goal floats, B*8 logits
-    /// (little-endian), the logits from Model::logits on the first B start windows of the tasks.
-    void writeGoldenSe2(const std::string &dir);
-
-    void writeGolden(const std::string &dir)
+    /// The cross-checks' model: seed MODEL_SEED, with the zero-initialised value-transition
+    /// kernels randomised so that the value path matters; saved to @p path.
+    Model goldenModel(const NetworkConfig &config, const std::string &path)
     {
-        std::filesystem::create_directories(dir);
-        for (int size : g_sizes)
-            for (Arch arch : ARCHS)
-            {
-                const auto &ds = dataset(size);
-                Model model = Model::create(config(arch, size), MODEL_SEED);
-                {
-                    torch::NoGradGuard ng;
-                    torch::manual_seed(7);
-                    for (auto &p : model.impl()->net->named_parameters())
-                        if (p.key().find("transition") != std::string::npos)
-                            p.value().copy_(0.3 * torch::randn(p.value().sizes()));
-                }
-                const std::string base = dir + "/" + avin::learning::archName(arch) + "_" + std::to_string(size);
-                model.save(base + ".pt");
-                const auto tasks = avin::learning::rolloutTasks(ds);
-                const int B = static_cast<int>(std::min<std::size_t>(tasks.size(), 8));
-                avin::data::WindowBatch w;
-                w.resize(size, B);
-                for (int b = 0; b < B; ++b)
-                    avin::data::fillWindow(*tasks[static_cast<std::size_t>(b)].map, tasks[static_cast<std::size_t>(b)].start,
-                                           tasks[static_cast<std::size_t>(b)].goal, false, w, b);
-                std::vector<float> logits;
-                model.logits(w, logits);
-                std::FILE *f = std::fopen((base + ".bin").c_str(), "wb");
-                if (!f)
-                    throw std::runtime_error("cannot write " + base + ".bin");
-                const std::int32_t header[2] = {B, size};
-                std::fwrite(header, sizeof header, 1, f);
-                std::fwrite(w.occupancy.data(), sizeof(float), w.occupancy.size(), f);
-                std::fwrite(w.goal.data(), sizeof(float), w.goal.size(), f);
-                std::fwrite(logits.data(), sizeof(float), logits.size(), f);
-                std::fclose(f);
-                std::printf("golden: %s.{pt,bin} (%d windows)\n", base.c_str(), B);
-            }
-        writeGoldenSe2(dir);
+        Model model = Model::create(config, MODEL_SEED);
+        {
+            torch::NoGradGuard ng;
+            torch::manual_seed(7);
+            for (auto &p : model.impl()->net->named_parameters())
+                if (p.key().find("transition") != std::string::npos)
+                    p.value().copy_(0.3 * torch::randn(p.value().sizes()));
+        }
+        model.save(path);
+        return model;
     }
 
-    /// The same for AVIN-SE2 at 32 x 32 (pytorch_reference_se2.py --golden): DIR/AVINSE2_32.pt and
+    /// The golden files for AVIN-SE2 at 32 x 32 (pytorch_reference_se2.py --golden): DIR/AVINSE2_32.pt and
     /// DIR/AVINSE2_32.bin = int32 B, S, L; B*S*S occupancy, B*S*S goal (orientation index 1..16 at
     /// the goal) floats; B int32 start headings; B*10 logits; per level int32 rows, side and the
     /// footprint kernel's rows*side*side floats (the kernels are not in the model file: they are
@@ -600,16 +570,8 @@ namespace
     void writeGoldenSe2(const std::string &dir)
     {
         constexpr int size = 32;
-        Model model = Model::create(NetworkConfig::defaults(Arch::AVINSE2, size), MODEL_SEED);
-        {
-            torch::NoGradGuard ng;
-            torch::manual_seed(7);
-            for (auto &p : model.impl()->net->named_parameters())
-                if (p.key().find("transition") != std::string::npos)
-                    p.value().copy_(0.3 * torch::randn(p.value().sizes()));
-        }
         const std::string base = dir + "/AVINSE2_" + std::to_string(size);
-        model.save(base + ".pt");
+        const Model model = goldenModel(NetworkConfig::defaults(Arch::AVINSE2, size), base + ".pt");
         avin::data::GenerateOptions g;
         g.kind = avin::data::DatasetKind::SE2;
         g.size = size;
@@ -653,6 +615,42 @@ namespace
         }
         std::fclose(f);
         std::printf("golden: %s.{pt,bin} (%d windows)\n", base.c_str(), B);
+    }
+
+    /// For the PyTorch reference's cross-check: per network, a model file (goldenModel) and
+    /// DIR/ARCH_S.bin = int32 B, int32 S, B*S*S occupancy floats, B*S*S goal floats, B*8 logits
+    /// (little-endian), the logits from Model::logits on the first B start windows of the tasks;
+    /// then the AVIN-SE2 files (writeGoldenSe2).
+    void writeGolden(const std::string &dir)
+    {
+        std::filesystem::create_directories(dir);
+        for (int size : g_sizes)
+            for (Arch arch : ARCHS)
+            {
+                const auto &ds = dataset(size);
+                const std::string base = dir + "/" + avin::learning::archName(arch) + "_" + std::to_string(size);
+                const Model model = goldenModel(config(arch, size), base + ".pt");
+                const auto tasks = avin::learning::rolloutTasks(ds);
+                const int B = static_cast<int>(std::min<std::size_t>(tasks.size(), 8));
+                avin::data::WindowBatch w;
+                w.resize(size, B);
+                for (int b = 0; b < B; ++b)
+                    avin::data::fillWindow(*tasks[static_cast<std::size_t>(b)].map, tasks[static_cast<std::size_t>(b)].start,
+                                           tasks[static_cast<std::size_t>(b)].goal, false, w, b);
+                std::vector<float> logits;
+                model.logits(w, logits);
+                std::FILE *f = std::fopen((base + ".bin").c_str(), "wb");
+                if (!f)
+                    throw std::runtime_error("cannot write " + base + ".bin");
+                const std::int32_t header[2] = {B, size};
+                std::fwrite(header, sizeof header, 1, f);
+                std::fwrite(w.occupancy.data(), sizeof(float), w.occupancy.size(), f);
+                std::fwrite(w.goal.data(), sizeof(float), w.goal.size(), f);
+                std::fwrite(logits.data(), sizeof(float), logits.size(), f);
+                std::fclose(f);
+                std::printf("golden: %s.{pt,bin} (%d windows)\n", base.c_str(), B);
+            }
+        writeGoldenSe2(dir);
     }
 
     // ---------------------------------------------------------------------------- summary --

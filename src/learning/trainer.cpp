@@ -49,8 +49,7 @@ namespace avin::learning
             return s.str();
         }
 
-        /** One line of the training history (<out>.history.csv): the epoch's training figures, and
-         *  the validation's when it ran (empty fields otherwise). */
+        /** @p v printf-formatted with @p fmt (one numeric field of a history row). */
         std::string number(const char *fmt, double v)
         {
             char b[64];
