@@ -96,6 +96,26 @@ namespace avin::planning
         return true;
     }
 
+    std::shared_ptr<ompl::geometric::PathGeometric> DiscreteSearchPlanner::anchoredPath(
+        const ob::State *start, std::size_t count, bool startExact, bool goalExact, const ob::State *target,
+        bool goalAppended, const std::function<void(std::size_t, ob::State *)> &toState) const
+    {
+        auto path = std::make_shared<ompl::geometric::PathGeometric>(si_);
+        path->append(start);
+        ob::State *tmp = si_->allocState();
+        for (std::size_t i = startExact ? 1 : 0; i < count; ++i)
+        {
+            if (goalAppended && goalExact && i + 1 == count)
+                continue;  // the target itself is appended below
+            toState(i, tmp);
+            path->append(tmp);
+        }
+        si_->freeState(tmp);
+        if (goalAppended)
+            path->append(target);
+        return path;
+    }
+
     bool DiscreteSearchPlanner::addSolution(const std::shared_ptr<ompl::geometric::PathGeometric> &path,
                                             bool goalAppended)
     {

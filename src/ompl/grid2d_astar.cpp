@@ -220,21 +220,13 @@ namespace avin::planning
         if (ids.empty())
             return result.stopped ? ob::PlannerStatus::TIMEOUT : ob::PlannerStatus::APPROXIMATE_SOLUTION;
         const bool appendGoal = reached && goalConnects;
-        auto path = std::make_shared<ompl::geometric::PathGeometric>(si_);
-        path->append(start);
-        ob::State *tmp = si_->allocState();
-        for (std::size_t i = startExact ? 1 : 0; i < ids.size(); ++i)
-        {
-            if (appendGoal && goalExact && i + 1 == ids.size())
-                continue;
-            double px, py;
-            frame_.cellCenter(env.cellX(ids[i]), env.cellY(ids[i]), px, py);
-            writeXY(tmp, px, py);
-            path->append(tmp);
-        }
-        si_->freeState(tmp);
-        if (appendGoal)
-            path->append(target);
+        const auto path = anchoredPath(start, ids.size(), startExact, goalExact, target, appendGoal,
+                                       [&](std::size_t i, ob::State *state)
+                                       {
+                                           double px, py;
+                                           frame_.cellCenter(env.cellX(ids[i]), env.cellY(ids[i]), px, py);
+                                           writeXY(state, px, py);
+                                       });
 
         const bool approximate = addSolution(path, appendGoal);
         OMPL_INFORM("%s: %s solution with %zu states, length %.4f, %zu expansions (%.3f ms)", getName().c_str(),

@@ -248,22 +248,11 @@ namespace avin::planning
 
         // The path: exact start, lattice poses, exact goal (lattice end poses equal to the given
         // states are replaced by them, so the path starts and ends exactly where asked).
-        auto path = std::make_shared<ompl::geometric::PathGeometric>(si_);
-        path->append(start);
         for (const int s : ids)
             latticePath_.push_back({env.cellX(s), env.cellY(s), env.heading(s)});
         const bool appendGoal = reached && goalConnects;
-        ob::State *tmp = si_->allocState();
-        for (std::size_t i = startExact ? 1 : 0; i < ids.size(); ++i)
-        {
-            if (appendGoal && goalExact && i + 1 == ids.size())
-                continue;  // the goal state itself is appended below
-            frame.toState(latticePath_[i], tmp);
-            path->append(tmp);
-        }
-        si_->freeState(tmp);
-        if (appendGoal)
-            path->append(target);
+        const auto path = anchoredPath(start, ids.size(), startExact, goalExact, target, appendGoal,
+                                       [&](std::size_t i, ob::State *state) { frame.toState(latticePath_[i], state); });
 
         const bool approximate = addSolution(path, appendGoal);
         OMPL_INFORM(

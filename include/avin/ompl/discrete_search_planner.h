@@ -3,6 +3,7 @@
 // lattice) share as OMPL planners: the goal and start lookup, the solution they keep, the
 // "weight" parameter, the expansion and search-time counters, and solve()'s exception guard.
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -64,6 +65,14 @@ namespace avin::planning
             false with the status to report (logged). */
         bool findStartAndTarget(const ompl::base::State *&start, const ompl::base::State *&target,
                                 ompl::base::PlannerStatus &status);
+        /** \brief The path of a discrete solution: @p start, the @p count discrete states (state i
+            written by @p toState), then @p target when @p goalAppended. The first discrete state is
+            left out when it is the start itself (@p startExact), the last when it is the appended
+            target (@p goalExact). */
+        std::shared_ptr<ompl::geometric::PathGeometric>
+        anchoredPath(const ompl::base::State *start, std::size_t count, bool startExact, bool goalExact,
+                     const ompl::base::State *target, bool goalAppended,
+                     const std::function<void(std::size_t, ompl::base::State *)> &toState) const;
         /** \brief Adds @p path to the problem definition and keeps its states; it is exact when
             @p goalAppended (the target state ends it) and its last state satisfies the goal.
             Returns true when the solution is approximate. */
