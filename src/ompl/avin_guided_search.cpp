@@ -381,9 +381,8 @@ namespace avin::planning
             found = attempt(0);
             if (!found && out.result.stopped)
             {
-                const bool stopped = out.result.stopped;
                 out = first;
-                out.result.stopped = stopped;
+                out.result.stopped = true;
             }
         }
         searchTime_ = detail::secondsSince(t1) - fieldSeconds;
