@@ -26,6 +26,7 @@ namespace avin::cli
             std::string footprint;
             double resolution = 0.2;
             bool quiet = false;
+            bool cornerCutting = false;
         };
         auto o = std::make_shared<Opts>();
         auto *cmd = app.add_subcommand("generate", "Generate expert datasets: <out>/<kind>_<size>_{train,val,test}.avds");
@@ -41,6 +42,9 @@ namespace avin::cli
         cmd->add_option("--footprint", o->footprint, "SE(2): footprint YAML (default: Centauro)");
         cmd->add_option("--resolution", o->resolution, "SE(2): metres per cell")->capture_default_str();
         cmd->add_option("--out", o->outDir, "output directory")->capture_default_str();
+        cmd->add_flag("--corner-cutting", o->cornerCutting,
+                      "2D: let diagonal moves pass between two blocked orthogonal cells (the authors' expert; "
+                      "default: not allowed). Recorded in the files; use another --out");
         cmd->add_flag("--quiet", o->quiet, "no progress output");
         cmd->callback([o]() {
             for (const auto &[name, value] : {std::pair<const char *, int>{"--train", o->train}, {"--val", o->val},
@@ -53,6 +57,7 @@ namespace avin::cli
             g.tasksPerEnvironment = o->tasks;
             g.threads = o->threads;
             g.corridorWidth = o->corridor;
+            g.cornerCutting = o->cornerCutting;
             g.resolution = o->resolution;
             if (!o->footprint.empty())
                 g.footprint = grid::Footprint::loadYaml(o->footprint);

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <sstream>
+
 #include <nlohmann/json.hpp>
 
 #include "avin/data/dataset.h"
@@ -77,7 +79,7 @@ namespace avin::cli
         struct Opts
         {
             std::vector<std::string> models;
-            std::string dataset, map, scen, json;
+            std::string dataset, map, scen, json, tasksCsv;
             learning::EvalOptions e;
             int maxTasks = 0;
             bool record = false;
@@ -93,6 +95,9 @@ namespace avin::cli
         cmd->add_option("--timed", o->e.timedTasks, "paths rolled out one by one for the timing")->capture_default_str();
         cmd->add_option("--threads", o->e.threads, "intra-op threads")->capture_default_str();
         cmd->add_option("--json", o->json, "write the metrics as JSON");
+        cmd->add_option("--tasks-csv", o->tasksCsv,
+                        "write one CSV row per task and model: start, goal, expert and network first actions, "
+                        "outcome, steps, cost");
         cmd->add_flag("--record", o->record,
                       "also write the metrics into each model's card (<model>.json, section \"test\")");
         cmd->callback([o]() {
@@ -112,6 +117,9 @@ namespace avin::cli
                 throw InputError("avin eval", "", "give --data, or --map and --scen");
             nlohmann::json out;
             out["data"] = source;
+            std::ostringstream csv;
+            csv << "model,environment,task,start_x,start_y,start_h,goal_x,goal_y,goal_h,expert_actions,optimal_cost,"
+                   "expert_first_action,network_first_action,outcome,steps,cost\n";
             std::printf("%-28s %8s %9s %9s %10s %10s %9s %9s\n", "model", "tasks", "accuracy", "success", "path diff",
                         "(sum form)", "time ms", "RSS MiB");
             for (const auto &path : o->models)
@@ -140,6 +148,11 @@ namespace avin::cli
                                            {"step_limit", m.outcomes[2]},
                                            {"oscillation", m.outcomes[3]}}}};
                 out["models"].push_back(metrics);
+                for (const auto &r : m.perTask)
+                    csv << path << ',' << r.environment << ',' << r.task << ',' << r.start.x << ',' << r.start.y << ','
+                        << r.start.h << ',' << r.goal.x << ',' << r.goal.y << ',' << r.goal.h << ',' << r.expertActions
+                        << ',' << r.optimalCost << ',' << r.expertFirstAction << ',' << r.networkFirstAction << ','
+                        << data::outcomeName(r.outcome) << ',' << r.steps << ',' << r.cost << '\n';
                 if (o->record)
                 {
                     // The card's "test" section: what this evaluation measured, on which data.
@@ -163,6 +176,8 @@ namespace avin::cli
             }
             if (!o->json.empty())
                 writeFileAtomic(o->json, out.dump(2) + "\n");
+            if (!o->tasksCsv.empty())
+                writeFileAtomic(o->tasksCsv, csv.str());
         });
     }
 }  // namespace avin::cli

@@ -22,10 +22,10 @@ namespace avin::cli
         cmd->add_option("--png", o->png, "output PNG");
         cmd->callback([o]() {
             const auto ds = data::loadDataset(o->dataset);
-            std::printf("%s: kind %s, %dx%d, %zu environments, %zu tasks, seed %llu%s%s\n", o->dataset.c_str(),
+            std::printf("%s: kind %s, %dx%d, %zu environments, %zu tasks, seed %llu%s%s%s\n", o->dataset.c_str(),
                         data::kindName(ds.kind), ds.size, ds.size, ds.environments.size(), ds.numTasks(),
                         static_cast<unsigned long long>(ds.seed), ds.footprint.empty() ? "" : ", footprint ",
-                        ds.footprint.c_str());
+                        ds.footprint.c_str(), ds.cornerCutting ? ", corner cutting allowed" : "");
             if (o->png.empty())
                 return;
             if (o->index < 0 || o->index >= static_cast<int>(ds.environments.size()))

@@ -66,6 +66,8 @@ namespace avin::data
                 throw InputError("generate: size " + std::to_string(o.size) + " must be even and in 8..1024");
             if (o.numEnvironments < 0 || o.tasksPerEnvironment < 1 || o.tasksPerEnvironment > 1000)
                 throw InputError("generate: need numEnvironments >= 0 and 1 <= tasksPerEnvironment <= 1000");
+            if (o.cornerCutting && o.kind == DatasetKind::SE2)
+                throw InputError("--corner-cutting", "", "applies to 2D datasets only (the SE(2) lattice checks the swept footprint)");
         }
 
         /** Goals drawn uniformly among reachable states; the expert path is the Dijkstra tree's. */
@@ -138,7 +140,7 @@ namespace avin::data
             {
                 env.map.set(c, c, false);  // the start cell is always free
                 env.start = Pose{c, c, 0};
-                const search::Grid2DEnvironment g(env.map, /*allowCornerCutting=*/false);
+                const search::Grid2DEnvironment g(env.map, o.cornerCutting);
                 auto decode = [&](int s) { return Pose{g.cellX(s), g.cellY(s), 0}; };
                 if (drawTasks(g, g.stateId(c, c), o.tasksPerEnvironment, rng, decode, pick, env))
                     return env;
@@ -175,6 +177,7 @@ namespace avin::data
         ds.numHeadings = o.kind == DatasetKind::SE2 ? 16 : 1;
         ds.resolution = o.kind == DatasetKind::SE2 ? o.resolution : 1.0;
         ds.footprint = o.kind == DatasetKind::SE2 ? o.footprint.name() : "";
+        ds.cornerCutting = o.cornerCutting;
         ds.environments.resize(static_cast<std::size_t>(o.numEnvironments));
         int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
         threads = std::max(1, std::min(threads, o.numEnvironments));
@@ -271,6 +274,8 @@ namespace avin::data
     {
         constexpr char MAGIC[8] = {'A', 'V', 'I', 'N', 'D', 'A', 'T', 'A'};
         constexpr std::uint32_t VERSION = 1;
+        /// Header flags (the u16 after numHeadings; files written before the flag had 0 there).
+        constexpr std::uint16_t FLAG_CORNER_CUTTING = 1;
         constexpr std::uint64_t MAX_ENVIRONMENTS = 10'000'000;
 
         std::uint64_t fnv1a(const char *p, std::size_t n)
@@ -381,7 +386,7 @@ namespace avin::data
         w.put<std::uint32_t>(VERSION);
         w.put<std::uint8_t>(static_cast<std::uint8_t>(ds.kind));
         w.put<std::uint8_t>(static_cast<std::uint8_t>(ds.numHeadings));
-        w.put<std::uint16_t>(0);
+        w.put<std::uint16_t>(ds.cornerCutting ? FLAG_CORNER_CUTTING : 0);
         w.put<std::uint32_t>(static_cast<std::uint32_t>(ds.size));
         w.put<std::uint64_t>(ds.environments.size());
         w.put<double>(ds.resolution);
@@ -446,7 +451,12 @@ namespace avin::data
         const int expectedHeadings = ds.kind == DatasetKind::SE2 ? 16 : 1;
         if (ds.numHeadings != expectedHeadings)
             r.fail("numHeadings", "is " + std::to_string(ds.numHeadings) + ", expected " + std::to_string(expectedHeadings));
-        r.get<std::uint16_t>("reserved");
+        const auto flags = r.get<std::uint16_t>("flags");
+        if (flags & ~FLAG_CORNER_CUTTING)
+            r.fail("flags", "unknown flag bits " + std::to_string(flags & ~FLAG_CORNER_CUTTING) + " (this build knows bit 0, corner cutting)");
+        ds.cornerCutting = (flags & FLAG_CORNER_CUTTING) != 0;
+        if (ds.cornerCutting && ds.kind == DatasetKind::SE2)
+            r.fail("flags", "corner cutting is set on an SE(2) dataset");
         const auto size = r.get<std::uint32_t>("size");
         if (size < 8 || size > 1024)
             r.fail("size", "map size " + std::to_string(size) + " outside 8..1024");

@@ -78,12 +78,14 @@ namespace avin::data
 
     namespace
     {
-        bool moveValid2D(const grid::OccupancyGrid &m, const Pose &p, int a)
+        /// The expert's move rule: the target cell free and, unless the dataset allows corner
+        /// cutting, a diagonal's two orthogonal neighbours free too.
+        bool moveValid2D(const grid::OccupancyGrid &m, const Pose &p, int a, bool cornerCutting)
         {
             const int nx = p.x + search::MOVE_DX[a], ny = p.y + search::MOVE_DY[a];
             if (m.occupied(nx, ny))
                 return false;
-            if (a & 1)  // diagonal: no corner cutting (the datasets' expert does not cut corners)
+            if ((a & 1) && !cornerCutting)
                 return m.isFree(nx, p.y) && m.isFree(p.x, ny);
             return true;
         }
@@ -136,7 +138,7 @@ namespace avin::data
                         throw Error("rollout: policy returned action " + std::to_string(a) + " outside 0.." +
                                     std::to_string(numActions - 1));
                     const Pose cur = res.path.back();
-                    const bool ok = opt.se2 ? opt.motionValid(*t.map, cur, a) : moveValid2D(*t.map, cur, a);
+                    const bool ok = opt.se2 ? opt.motionValid(*t.map, cur, a) : moveValid2D(*t.map, cur, a, opt.cornerCutting);
                     ++res.steps;
                     if (!ok)
                     {

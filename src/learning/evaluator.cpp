@@ -76,6 +76,7 @@ namespace avin::learning
         data::RolloutOptions ro;
         ro.windowSize = model.config().mapSize;
         ro.maxBatch = opt.maxBatch;
+        ro.cornerCutting = ds.cornerCutting;
         // SE(2): the lattice of each environment's map (the same motion checks as the expert's).
         std::map<const grid::OccupancyGrid *, std::unique_ptr<search::SE2LatticeEnvironment>> lattices;
         if (se2)
@@ -102,8 +103,20 @@ namespace avin::learning
             const std::size_t nEnv = opt.maxEnvironments > 0 ? std::min<std::size_t>(ds.environments.size(), opt.maxEnvironments)
                                                              : ds.environments.size();
             for (std::size_t e = 0; e < nEnv; ++e)
-                for (const auto &t : ds.environments[e].tasks)
+                for (std::size_t k = 0; k < ds.environments[e].tasks.size(); ++k)
+                {
+                    const auto &t = ds.environments[e].tasks[k];
                     expert.push_back(data::pathActions({t.path[0], t.path[1]}, ds.kind, ds.numHeadings)[0]);
+                    EvalTaskRecord r;
+                    r.environment = e;
+                    r.task = k;
+                    r.start = t.path.front();
+                    r.goal = t.goal;
+                    r.expertActions = static_cast<int>(t.path.size()) - 1;
+                    r.optimalCost = t.cost;
+                    r.expertFirstAction = expert.back();
+                    m.perTask.push_back(r);
+                }
             data::WindowBatch w;
             std::vector<int> actions;
             for (std::size_t begin = 0; begin < tasks.size(); begin += static_cast<std::size_t>(opt.maxBatch))
@@ -114,7 +127,10 @@ namespace avin::learning
                     data::fillWindow(*tasks[i].map, tasks[i].start, tasks[i].goal, se2, w, static_cast<int>(i - begin));
                 model.act(w, actions);
                 for (std::size_t i = begin; i < end; ++i)
+                {
                     correct += actions[i - begin] == expert[i];
+                    m.perTask[i].networkFirstAction = actions[i - begin];
+                }
             }
         }
         m.accuracy = static_cast<double>(correct) / tasks.size();
@@ -125,6 +141,9 @@ namespace avin::learning
         for (std::size_t i = 0; i < results.size(); ++i)
         {
             ++m.outcomes[static_cast<int>(results[i].outcome)];
+            m.perTask[i].outcome = results[i].outcome;
+            m.perTask[i].steps = results[i].steps;
+            m.perTask[i].cost = results[i].cost;
             if (!results[i].success())
                 continue;
             ++ok;

@@ -161,6 +161,9 @@ namespace avin::learning
             valSet = data::loadDataset(o.validationSet);
         if (!o.validationSet.empty() && valSet.kind != trainSet.kind)
             throw InputError(o.validationSet, "kind", "differs from the training set's");
+        if (!o.validationSet.empty() && valSet.cornerCutting != trainSet.cornerCutting)
+            throw InputError(o.validationSet, "flags", std::string("corner cutting is ") + (valSet.cornerCutting ? "on" : "off") +
+                                                           ", in the training set " + (trainSet.cornerCutting ? "on" : "off"));
 
         // Tasks with at least one action, and inverse action frequencies over all expert steps.
         const bool se2 = o.network.isSE2();
@@ -296,6 +299,7 @@ namespace avin::learning
             card["dataset"]["train"] = o.trainSet;
             card["dataset"]["validation"] = o.validationSet;
             card["dataset"]["kind"] = data::kindName(trainSet.kind);
+            card["dataset"]["corner_cutting"] = trainSet.cornerCutting;
             card["dataset"]["seed"] = trainSet.seed;
             card["dataset"]["train_tasks"] = tasks.size();
             card["dataset"]["description"] = o.dataDescription;

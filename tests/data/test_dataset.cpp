@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -172,6 +173,70 @@ TEST(Dataset, InconsistentContentWithValidChecksumIsRejected)
     {
         EXPECT_NE(std::string(e.what()).find("not one action apart"), std::string::npos) << e.what();
     }
+}
+
+TEST(Dataset, CornerCuttingIsA2DExpertOptionThatTravelsInTheFile)
+{
+    auto o = small(DatasetKind::Grid2D, 30);
+    o.cornerCutting = true;
+    const auto ds = generateDataset(o);
+    EXPECT_TRUE(ds.cornerCutting);
+    int cuts = 0;
+    for (const auto &e : ds.environments)
+    {
+        const search::Grid2DEnvironment cutting(e.map, true);
+        search::AStar<search::Grid2DEnvironment> astar(cutting);
+        for (const auto &t : e.tasks)
+        {
+            // Optimal under the corner-cutting rule (an independent A*), and some paths use it.
+            const auto r = astar.solve(cutting.stateId(e.start.x, e.start.y), cutting.stateId(t.goal.x, t.goal.y),
+                                       search::OctileHeuristic2D{&cutting, t.goal.x, t.goal.y});
+            ASSERT_TRUE(r.found);
+            EXPECT_NEAR(r.cost, t.cost, 1e-9);
+            for (std::size_t i = 0; i + 1 < t.path.size(); ++i)
+            {
+                const auto &p = t.path[i], &q = t.path[i + 1];
+                EXPECT_FALSE(e.map.occupied(q.x, q.y));
+                if (p.x != q.x && p.y != q.y && (e.map.occupied(q.x, p.y) || e.map.occupied(p.x, q.y)))
+                    ++cuts;
+            }
+        }
+    }
+    EXPECT_GT(cuts, 0);
+
+    // The flag survives the file; files without it (all earlier ones) read as "no corner cutting".
+    const auto p = tempPath("cc.avds");
+    saveDataset(ds, p);
+    EXPECT_TRUE(loadDataset(p).cornerCutting);
+    const auto plain = tempPath("nocc.avds");
+    saveDataset(generateDataset(small(DatasetKind::Grid2D, 2)), plain);
+    const std::string bytes = readAll(plain);
+    EXPECT_EQ(bytes[14], 0);
+    EXPECT_EQ(bytes[15], 0);
+    EXPECT_FALSE(loadDataset(plain).cornerCutting);
+
+    // Unknown flag bits (with a valid checksum, as a hostile file would have) are refused.
+    std::string hostile = bytes;
+    hostile[14] = 2;
+    std::uint64_t h = 1469598103934665603ULL;
+    for (std::size_t i = 0; i + 8 < hostile.size(); ++i)
+        h = (h ^ static_cast<unsigned char>(hostile[i])) * 1099511628211ULL;
+    std::memcpy(&hostile[hostile.size() - 8], &h, 8);
+    writeAll(plain, hostile);
+    try
+    {
+        loadDataset(plain);
+        ADD_FAILURE() << "unknown flags accepted";
+    }
+    catch (const InputError &e)
+    {
+        EXPECT_NE(std::string(e.what()).find("flags"), std::string::npos) << e.what();
+    }
+
+    // SE(2) checks the swept footprint: corner cutting does not apply there.
+    auto se2 = small(DatasetKind::SE2, 1);
+    se2.cornerCutting = true;
+    EXPECT_THROW(generateDataset(se2), InputError);
 }
 
 TEST(Dataset, KindNamesParse)

@@ -121,6 +121,14 @@ TEST(Rollout, CollisionOscillationAndStepLimitEndARollout)
         "...\n");
     r = rollout({{&corner, Pose{0, 0, 0}, Pose{2, 2, 0}, 10, 3}}, constant(1), o);  // NE from (0,0): (0,1) is '#'
     EXPECT_EQ(r[0].outcome, RolloutOutcome::Collision);
+    // ... which a corner-cutting world allows (the target cell is free); the target must still be free.
+    o.cornerCutting = true;
+    r = rollout({{&corner, Pose{0, 0, 0}, Pose{2, 2, 0}, 10, 3}}, constant(1), o);
+    EXPECT_EQ(r[0].outcome, RolloutOutcome::Success);
+    EXPECT_EQ(r[0].steps, 2);
+    r = rollout({{&map, Pose{1, 1, 0}, Pose{4, 4, 0}, 10, 4}}, constant(1), o);  // NE from (1,1) onto the '#'
+    EXPECT_EQ(r[0].outcome, RolloutOutcome::Collision);
+    o.cornerCutting = false;
     // Alternating E/W oscillates.
     int flip = 0;
     BatchPolicy osc = [&](WindowBatch &w, std::vector<int> &acts) { acts.assign(w.batch, (flip++ % 2) ? 4 : 0); };

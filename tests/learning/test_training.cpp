@@ -344,4 +344,24 @@ TEST(Evaluation, MetricsAreConsistentAndRolloutsFollowTheRules)
     {
         EXPECT_GE(r.pathDifference, -1e-9);  // never shorter than the optimum
     }
+    // The per-task records add up to the summary metrics, in dataset order.
+    ASSERT_EQ(r.perTask.size(), r.tasks);
+    std::size_t correct = 0, outcomeCounts[4] = {0, 0, 0, 0}, i = 0;
+    for (std::size_t e = 0; e < ds.environments.size(); ++e)
+        for (std::size_t t = 0; t < ds.environments[e].tasks.size(); ++t, ++i)
+        {
+            const auto &rec = r.perTask[i];
+            EXPECT_EQ(rec.environment, e);
+            EXPECT_EQ(rec.task, t);
+            EXPECT_EQ(rec.goal, ds.environments[e].tasks[t].goal);
+            EXPECT_EQ(rec.optimalCost, ds.environments[e].tasks[t].cost);
+            EXPECT_GE(rec.networkFirstAction, 0);
+            correct += rec.networkFirstAction == rec.expertFirstAction;
+            ++outcomeCounts[static_cast<int>(rec.outcome)];
+            if (rec.outcome == data::RolloutOutcome::Success)
+                EXPECT_LE(rec.steps, 2 * rec.expertActions);
+        }
+    EXPECT_NEAR(r.accuracy, static_cast<double>(correct) / r.tasks, 1e-12);
+    for (int k = 0; k < 4; ++k)
+        EXPECT_EQ(outcomeCounts[k], r.outcomes[k]);
 }

@@ -63,6 +63,9 @@ namespace avin::data
         double resolution{1.0};   ///< metres per cell (0.2 for SE(2))
         std::uint64_t seed{0};
         std::string footprint;    ///< footprint name for SE(2) ("" in 2D)
+        /** 2D: a diagonal move may pass between two blocked orthogonal neighbours (the authors'
+            expert allows it; ours does not by default). Experts, rollouts and evaluation follow it. */
+        bool cornerCutting{false};
         std::vector<Environment> environments;
 
         std::size_t numTasks() const;
@@ -77,6 +80,7 @@ namespace avin::data
         std::uint64_t seed{1};
         int threads{0};          ///< 0 = all hardware threads
         int corridorWidth{1};    ///< mazes
+        bool cornerCutting{false};  ///< 2D: see Dataset::cornerCutting (refused for SE(2))
         double resolution{0.2};  ///< SE(2): metres per cell
         grid::Footprint footprint{grid::Footprint::centauro()};
         /** Called from the calling thread with (environments done, total). */

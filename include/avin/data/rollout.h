@@ -77,6 +77,7 @@ namespace avin::data
         int numHeadings{16};
         double turnCost{0.0};     ///< SE(2): cost of one turn in cells
         int maxBatch{256};        ///< tasks advanced in lockstep per policy call
+        bool cornerCutting{false};  ///< 2D: a diagonal may pass between two blocked orthogonal cells
         /** SE(2): checks a motion from a valid pose (poseValid of the target included). Required when se2. */
         std::function<bool(const grid::OccupancyGrid &, const Pose &, int action)> motionValid;
     };

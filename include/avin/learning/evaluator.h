@@ -11,6 +11,22 @@ namespace avin::learning
 {
     class Model;
 
+    /** One task of an evaluation: where it started, what the expert and the network did first,
+        how the network's rollout ended (for per-task analysis, `avin eval --tasks-csv`). */
+    struct EvalTaskRecord
+    {
+        std::size_t environment{0};
+        std::size_t task{0};  ///< index within its environment
+        data::Pose start, goal;
+        int expertActions{0};  ///< length of the expert's path in actions
+        double optimalCost{0};
+        int expertFirstAction{-1};
+        int networkFirstAction{-1};
+        data::RolloutOutcome outcome{data::RolloutOutcome::StepLimit};
+        int steps{0};
+        double cost{0};  ///< the network's path cost (meaningful for successes)
+    };
+
     struct EvalMetrics
     {
         std::size_t tasks{0};
@@ -23,6 +39,7 @@ namespace avin::learning
         std::size_t timedTasks{0};
         double peakRssMiB{0};
         std::size_t outcomes[4]{0, 0, 0, 0};  ///< per data::RolloutOutcome
+        std::vector<EvalTaskRecord> perTask;   ///< in dataset order (environment, task)
     };
 
     struct EvalOptions
