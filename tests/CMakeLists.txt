@@ -69,3 +69,13 @@ if(AVIN_SYSTEM_PYTHON AND avin_no_matplotlib EQUAL 0)
 else()
   message(STATUS "plot_training_script test skipped: /usr/bin/python3 with matplotlib not found")
 endif()
+
+# The per-task analysis (scripts/success_by_detour.py, standard library only): good and hostile files.
+find_program(AVIN_PYTHON3 NAMES python3)
+if(AVIN_PYTHON3)
+  add_test(NAME success_by_detour_script
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_success_by_detour.sh
+                   ${PROJECT_SOURCE_DIR}/scripts/success_by_detour.py ${AVIN_PYTHON3})
+else()
+  message(STATUS "success_by_detour_script test skipped: python3 not found")
+endif()

@@ -28,13 +28,13 @@ namespace avin::cli
             double budgetMinutes = 0;
         };
         auto o = std::make_shared<Opts>();
-        auto *cmd = app.add_subcommand("train", "Train a VIN / HVIN / AVIN-2D network (RMSprop, fixed or cyclic lr, resumable)");
+        auto *cmd = app.add_subcommand("train", "Train a VIN / HVIN / AVIN-2D / AVIN-SE2 network (RMSprop, fixed or cyclic lr, resumable)");
         cmd->add_option("--train", o->t.trainSet, "training dataset (.avds)")->required();
         cmd->add_option("--val", o->t.validationSet, "validation dataset (.avds)");
         cmd->add_option("--out", o->t.output, "model file to write (best validated model; card at <out>.json)")->required();
         cmd->add_option("--checkpoint", o->t.checkpoint, "checkpoint file (default <out>.ckpt)");
         cmd->add_flag("--no-resume", o->noResume, "start afresh even if the checkpoint exists");
-        cmd->add_option("--arch", o->arch, "VIN | HVIN | AVIN2D")->capture_default_str();
+        cmd->add_option("--arch", o->arch, "VIN | HVIN | AVIN2D | AVINSE2")->capture_default_str();
         cmd->add_option("--size", o->size, "input window S (cells)")->capture_default_str();
         cmd->add_option("--k", o->k, "Bellman iterations (0 = the paper's default for the arch and size)");
         cmd->add_option("--levels", o->levels, "levels (0 = paper default: 3, or 4 from S = 128)");
@@ -118,6 +118,7 @@ namespace avin::cli
             nlohmann::json out;
             out["data"] = source;
             std::ostringstream csv;
+            csv.precision(12);  // costs are sums of 1 and sqrt(2): keep them exact enough to compare
             csv << "model,environment,task,start_x,start_y,start_h,goal_x,goal_y,goal_h,expert_actions,optimal_cost,"
                    "expert_first_action,network_first_action,outcome,steps,cost\n";
             std::printf("%-28s %8s %9s %9s %10s %10s %9s %9s\n", "model", "tasks", "accuracy", "success", "path diff",
