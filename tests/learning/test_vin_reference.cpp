@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <deque>
+#include <map>
 #include <vector>
 
 #include "avin/data/dataset.h"
@@ -127,5 +128,64 @@ TEST(VinReference, HandSetWeightsAreValueIterationAndRolloutsFollowBfsShortestPa
             const int dx = results[i].path[k].x - results[i].path[k - 1].x, dy = results[i].path[k].y - results[i].path[k - 1].y;
             EXPECT_EQ(std::abs(dx) + std::abs(dy), 1) << "task " << i << " step " << k << ": not a straight move";
         }
+    }
+}
+
+// The optimised VIN (composed reward convs, the native value conv, the float-only max backward)
+// against the plain formulation written with stock ATen ops: same logits and the same gradient for
+// every parameter, with random weights (the transition kernel included) and random windows.
+TEST(VinReference, GradientsEqualThePlainFormulation)
+{
+    const auto cfg = NetworkConfig::defaults(NetworkConfig::Arch::VIN, 16);
+    torch::manual_seed(5);
+    Model model = Model::create(cfg, 5);
+    auto net = model.impl()->net;
+    net->train();
+    std::map<std::string, torch::Tensor> p;
+    {
+        torch::NoGradGuard noGrad;
+        for (auto &kv : net->named_parameters())
+        {
+            kv.value().copy_(torch::randn_like(kv.value()) * 0.3);
+            p[kv.key()] = kv.value();
+        }
+    }
+    ASSERT_EQ(p.size(), 6u);
+    const std::int64_t B = 6, S = cfg.mapSize;
+    const auto occupancy = (torch::rand({B, 1, S, S}) < 0.2).to(torch::kFloat);
+    auto goal = torch::zeros({B, 1, S, S});
+    for (std::int64_t b = 0; b < B; ++b)
+        goal[b][0][(3 * b + 1) % S][(5 * b + 2) % S] = 1.0f;
+    const auto labels = torch::randint(0, cfg.numActions, {B}, torch::kLong);
+
+    auto logits = net->forward(occupancy, goal);
+    torch::nn::functional::cross_entropy(logits, labels).backward();
+
+    // The plain formulation on leaf copies of the same parameters.
+    std::map<std::string, torch::Tensor> q;
+    for (const auto &[name, value] : p)
+        q[name] = value.detach().clone().requires_grad_(true);
+    const auto input = torch::cat({occupancy, goal}, 1);
+    auto hidden = torch::conv2d(input, q["hidden.weight"], q["hidden.bias"], 1, 1);
+    auto reward = torch::conv2d(hidden, q["reward.weight"]);
+    auto qr = torch::conv2d(reward, q["q_reward"], {}, 1, 1);
+    auto value = std::get<0>(qr.max(1, true));
+    for (int k = 1; k < cfg.K; ++k)
+        value = std::get<0>((qr + torch::conv2d(value, q["transition"], {}, 1, 1)).max(1, true));
+    const std::int64_t c = S / 2;
+    auto plainLogits = torch::linear(value.select(1, 0).narrow(1, c - 1, 3).narrow(2, c - 1, 3).reshape({B, 9}),
+                                     q["policy.weight"]);
+    torch::nn::functional::cross_entropy(plainLogits, labels).backward();
+
+    const double scale = plainLogits.abs().max().item<double>();
+    EXPECT_LT((logits - plainLogits).abs().max().item<double>(), 1e-4 * scale + 1e-5);
+    for (const auto &[name, value] : p)
+    {
+        ASSERT_TRUE(value.grad().defined()) << name;
+        const auto &reference = q[name].grad();
+        const double norm = reference.abs().max().item<double>();
+        EXPECT_GT(norm, 0.0) << name << ": the reference gradient is zero, the check says nothing";
+        EXPECT_LT((value.grad() - reference).abs().max().item<double>(), 1e-3 * norm + 1e-7)
+            << name << ": gradients differ (max |reference| " << norm << ")";
     }
 }
