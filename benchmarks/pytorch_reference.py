@@ -66,6 +66,12 @@ def centre3x3(values, channel=0):
     return values[:, channel, r - 1:r + 2, c - 1:c + 2].reshape(values.shape[0], 9)
 
 
+def start_q(v, qr, transition):
+    """VIN / HVIN policy input: the start cell's Q after one more Bellman update (policy_input=start_q)."""
+    r, c = v.shape[2] // 2, v.shape[3] // 2
+    return qr[:, :, r, c] + F.conv2d(v[:, :, r - 1:r + 2, c - 1:c + 2], transition).flatten(1)
+
+
 class MaxOverDim(torch.autograd.Function):
     """amax over dim 2 with amax's gradient but a float-only mask (as networks.cpp)."""
 
@@ -117,7 +123,7 @@ class VIN(Net):
         self.reward = nn.Conv2d(FEATURES, 1, 1, bias=False)
         self.q_reward = bellman_kernel(A_Q, 1)
         self.transition = nn.Parameter(torch.zeros(A_Q, 1, 3, 3))
-        self.policy = nn.Linear(9, ACTIONS, bias=False)
+        self.policy = nn.Linear(A_Q, ACTIONS, bias=False)
 
     def plain(self, occ, goal):
         r = self.reward(self.hidden(torch.cat([occ, goal], 1)))
@@ -125,7 +131,8 @@ class VIN(Net):
         v = torch.zeros_like(r)
         for _ in range(self.K):
             v = F.conv2d(torch.cat([r, v], 1), w, padding=1).max(1, keepdim=True)[0]
-        return self.policy(centre3x3(v))
+        q = F.conv2d(torch.cat([r, v], 1), w, padding=1)  # the look-ahead: Q at every cell
+        return self.policy(q[:, :, q.shape[2] // 2, q.shape[3] // 2])
 
     def mirrored(self, occ, goal):
         r = composed_conv(torch.cat([occ, goal], 1), self.hidden, self.reward.weight)
@@ -133,7 +140,7 @@ class VIN(Net):
         v = max_over_actions(qr, 1)
         for _ in range(1, self.K):
             v = max_over_actions(qr + value_conv(v, self.transition, 1), 1)
-        return self.policy(centre3x3(v))
+        return self.policy(start_q(v, qr, self.transition))
 
 
 class HVIN(Net):
@@ -145,7 +152,7 @@ class HVIN(Net):
             setattr(self, f"reward{l}", nn.Conv2d(FEATURES, 1, 1, bias=False))
             setattr(self, f"q_reward{l}", bellman_kernel(A_Q, 1))
             setattr(self, f"transition{l}", nn.Parameter(torch.zeros(A_Q, 1, 3, 3)))
-        self.policy = nn.Linear(9, ACTIONS, bias=False)
+        self.policy = nn.Linear(A_Q, ACTIONS, bias=False)
 
     def level(self, name, l):
         return getattr(self, f"{name}{l + 1}")
@@ -165,6 +172,9 @@ class HVIN(Net):
                     v, updates = F.interpolate(v, size=r.shape[2:], mode="nearest"), self.refine
                 for _ in range(updates):
                     v = F.conv2d(torch.cat([r, v], 1), w, padding=1).max(1, keepdim=True)[0]
+                if l == 0:
+                    q = F.conv2d(torch.cat([r, v], 1), w, padding=1)
+                    return self.policy(q[:, :, q.shape[2] // 2, q.shape[3] // 2])
             else:
                 r = composed_conv(inputs[l], self.level("hidden", l), self.level("reward", l).weight)
                 qr = value_conv(r, self.level("q_reward", l), 1)
@@ -174,7 +184,7 @@ class HVIN(Net):
                     v, updates = F.interpolate(v, size=r.shape[2:], mode="nearest"), self.refine
                 for _ in range(updates):
                     v = max_over_actions(qr + value_conv(v, self.level("transition", l), 1), 1)
-        return self.policy(centre3x3(v))
+        return self.policy(start_q(v, qr, self.transition1))
 
     def plain(self, occ, goal):
         return self._run(occ, goal, True)

@@ -199,9 +199,11 @@ namespace avin::learning
             {
                 case Arch::VIN:
                     config.K = sizesOk ? vinIterations(mapSize) : 1;
+                    config.policyInput = NetworkConfig::PolicyInput::StartQ;
                     break;
                 case Arch::HVIN:
                     config.K = sizesOk ? vinIterations(coarseSide) : 1;
+                    config.policyInput = NetworkConfig::PolicyInput::StartQ;
                     break;
                 case Arch::AVIN2D:
                 case Arch::AVINSE2:
@@ -316,6 +318,8 @@ namespace avin::learning
         d["actions"] = std::to_string(numActions);
         if (arch == Arch::HVIN)
             d["refine_iterations"] = std::to_string(refineIterations);
+        if (arch == Arch::VIN || arch == Arch::HVIN)
+            d["policy_input"] = policyInput == PolicyInput::StartQ ? "start_q" : "neighbour_values";
         if (arch == Arch::AVIN2D || arch == Arch::AVINSE2)
         {
             d["level_features"] = joinInts(levelFeatures);
@@ -350,6 +354,8 @@ namespace avin::learning
         // defaults alone would reject (e.g. level_features for a non-default level count).
         NetworkConfig config = paperDefaults(arch, mapSize, levels);
         const bool avin = arch == Arch::AVIN2D || arch == Arch::AVINSE2;
+        if (!avin)
+            config.policyInput = PolicyInput::NeighbourValues;  // descriptions from before policy_input
         for (const auto &[key, value] : description)
         {
             if (key == "arch" || key == "map_size" || key == "levels")
@@ -368,6 +374,15 @@ namespace avin::learning
                 config.levelFeatures = parseIntList(key, value);
             else if (key == "shared_transition" && avin)
                 config.sharedTransition = parseBool(key, value);
+            else if (key == "policy_input" && !avin)
+            {
+                if (value == "start_q")
+                    config.policyInput = PolicyInput::StartQ;
+                else if (value == "neighbour_values")
+                    config.policyInput = PolicyInput::NeighbourValues;
+                else
+                    fail(key, "'" + value + "' is not start_q or neighbour_values");
+            }
             else if (key == "orientations" && arch == Arch::AVINSE2)
                 config.numOrientations = parseInt(key, value);
             else if (key == "footprint" && arch == Arch::AVINSE2)

@@ -217,6 +217,30 @@ namespace avin::learning
         return values.select(1, channel).narrow(1, row - 1, 3).narrow(2, col - 1, 3).reshape({values.size(0), 9});
     }
 
+    namespace
+    {
+        /// Inputs of the VIN / HVIN reactive policy (NetworkConfig::PolicyInput).
+        std::int64_t policyWidth(const NetworkConfig &config)
+        {
+            return config.policyInput == NetworkConfig::PolicyInput::StartQ ? config.qChannels : 9;
+        }
+
+        /// StartQ: one more Bellman update, read at the start cell (the window's centre) only;
+        /// NeighbourValues: the values of the start's 3 x 3 neighbourhood.
+        torch::Tensor baselinePolicyInput(const NetworkConfig &config, const torch::Tensor &value, const torch::Tensor &qr,
+                                          const torch::Tensor &transition)
+        {
+            if (config.policyInput == NetworkConfig::PolicyInput::NeighbourValues)
+                return centreNeighbourhood(value);
+            const std::int64_t row = value.size(2) / 2, col = value.size(3) / 2;
+            // Q(start, a) = qr(start, a) + sum over the 3 x 3 taps of transition(a) * V: a 1 x 1
+            // output of the conv on the start's neighbourhood, no full-map update needed.
+            auto patch = value.narrow(2, row - 1, 3).narrow(3, col - 1, 3);
+            auto q = qr.select(3, col).select(2, row) + torch::conv2d(patch, transition).flatten(1);
+            return q;
+        }
+    }  // namespace
+
     // --------------------------------------------------------------------------------- VIN --
     VinImpl::VinImpl(const NetworkConfig &config) : PlanningNetworkImpl(config, NetworkConfig::Arch::VIN)
     {
@@ -225,7 +249,7 @@ namespace avin::learning
         reward_ = register_module("reward", conv(config_.features, 1, 1, false));
         qReward_ = register_parameter("q_reward", defaultInitKernel(A, 1));
         transition_ = register_parameter("transition", torch::zeros({A, 1, 3, 3}));
-        policy_ = register_module("policy", torch::nn::Linear(torch::nn::LinearOptions(9, config_.numActions).bias(false)));
+        policy_ = register_module("policy", torch::nn::Linear(torch::nn::LinearOptions(policyWidth(config_), config_.numActions).bias(false)));
     }
 
     NetworkOutput VinImpl::run(const torch::Tensor &occupancy, const torch::Tensor &goal, ForwardTrace *trace)
@@ -239,7 +263,7 @@ namespace avin::learning
         auto value = maxOverActions(qr, 1, A);
         for (int k = 1; k < config_.K; ++k)
             value = maxOverActions(qr + valueConv(value, transition_, 1), 1, A);
-        auto policyInput = centreNeighbourhood(value);
+        auto policyInput = baselinePolicyInput(config_, value, qr, transition_);
         NetworkOutput output{policy_(policyInput), value};
         if (trace)
         {
@@ -263,7 +287,7 @@ namespace avin::learning
             qReward_.push_back(register_parameter("q_reward" + n, defaultInitKernel(A, 1)));
             transition_.push_back(register_parameter("transition" + n, torch::zeros({A, 1, 3, 3})));
         }
-        policy_ = register_module("policy", torch::nn::Linear(torch::nn::LinearOptions(9, config_.numActions).bias(false)));
+        policy_ = register_module("policy", torch::nn::Linear(torch::nn::LinearOptions(policyWidth(config_), config_.numActions).bias(false)));
     }
 
     NetworkOutput HvinImpl::run(const torch::Tensor &occupancy, const torch::Tensor &goal, ForwardTrace *trace)
@@ -276,12 +300,12 @@ namespace avin::learning
         for (int l = 1; l < L; ++l)
             inputs.push_back(torch::avg_pool2d(inputs.back(), 2));
 
-        torch::Tensor value;
+        torch::Tensor value, qr;
         for (int l = L - 1; l >= 0; --l)
         {
             const std::string n = std::to_string(l + 1);
             auto reward = composedConv(inputs[l], hidden_[l], reward_[l]->weight, {});
-            auto qr = valueConv(reward, qReward_[l], 1);
+            qr = valueConv(reward, qReward_[l], 1);
             int updates = config_.refineIterations;
             if (l == L - 1)
             {
@@ -304,7 +328,7 @@ namespace avin::learning
                 trace->stages["value" + n] = value;
             }
         }
-        auto policyInput = centreNeighbourhood(value);
+        auto policyInput = baselinePolicyInput(config_, value, qr, transition_[0]);  // qr: level 1's
         if (trace)
             trace->stages["policy.input"] = policyInput;
         return {policy_(policyInput), value};

@@ -591,3 +591,41 @@ TEST(NetworksTraining, RmspropReducesTheLossOnFixedSamples)
         EXPECT_LT(last, 0.9 * first) << "first " << first << ", last " << last;
     }
 }
+
+TEST(NetworksConfig, BaselinePolicyInputDefaultsToTheStartCellAndOldDescriptionsKeepTheirs)
+{
+    using Arch = NetworkConfig::Arch;
+    using Input = NetworkConfig::PolicyInput;
+    for (auto arch : {Arch::VIN, Arch::HVIN})
+    {
+        const auto c = NetworkConfig::defaults(arch, 32);
+        EXPECT_EQ(c.policyInput, Input::StartQ) << archName(arch);
+        EXPECT_EQ(c.describe().at("policy_input"), "start_q");
+        EXPECT_EQ(NetworkConfig::fromDescription(c.describe()), c);
+        // A description written before the key (the models shipped until then) reads as it was built.
+        auto old = c.describe();
+        old.erase("policy_input");
+        EXPECT_EQ(NetworkConfig::fromDescription(old).policyInput, Input::NeighbourValues);
+        auto bad = c.describe();
+        bad["policy_input"] = "start_v";
+        EXPECT_THROW(NetworkConfig::fromDescription(bad), avin::InputError);
+        // The policy's width follows: the start cell's Q channels, or the 9 neighbour values.
+        for (auto input : {Input::StartQ, Input::NeighbourValues})
+        {
+            auto config = c;
+            config.policyInput = input;
+            auto net = makeNetwork(config);
+            ForwardTrace trace;
+            const auto occupancy = torch::zeros({2, 1, 32, 32}), goal = torch::zeros({2, 1, 32, 32});
+            const auto out = net->run(occupancy, goal, &trace);
+            EXPECT_EQ(out.logits.sizes().vec(), (std::vector<std::int64_t>{2, 8}));
+            EXPECT_EQ(trace.stages.at("policy.input").size(1), input == Input::StartQ ? config.qChannels : 9);
+        }
+    }
+    // AVIN reads the neighbour values (the paper) and has no such key.
+    EXPECT_EQ(NetworkConfig::defaults(Arch::AVIN2D, 32).policyInput, Input::NeighbourValues);
+    EXPECT_EQ(NetworkConfig::defaults(Arch::AVIN2D, 32).describe().count("policy_input"), 0u);
+    auto avin = NetworkConfig::defaults(Arch::AVIN2D, 32).describe();
+    avin["policy_input"] = "start_q";
+    EXPECT_THROW(NetworkConfig::fromDescription(avin), avin::InputError);
+}

@@ -89,6 +89,7 @@ TEST(VinReference, HandSetWeightsAreValueIterationAndRolloutsFollowBfsShortestPa
     // 32x32 maps a detour can shift the goal out of sight: that is the window's design.)
     auto cfg = NetworkConfig::defaults(NetworkConfig::Arch::VIN, 32);
     cfg.features = 1;
+    cfg.policyInput = NetworkConfig::PolicyInput::NeighbourValues;  // the hand-set policy reads values
     Model model = Model::create(cfg, 1);
     setValueIterationWeights(model);
 
@@ -131,12 +132,18 @@ TEST(VinReference, HandSetWeightsAreValueIterationAndRolloutsFollowBfsShortestPa
     }
 }
 
-// The optimised VIN (composed reward convs, the native value conv, the float-only max backward)
-// against the plain formulation written with stock ATen ops: same logits and the same gradient for
-// every parameter, with random weights (the transition kernel included) and random windows.
-TEST(VinReference, GradientsEqualThePlainFormulation)
+// The optimised VIN (composed reward convs, the native value conv, the float-only max backward,
+// the start cell's Q from its 3 x 3 neighbourhood only) against the plain formulation written with
+// stock ATen ops: same logits and the same gradient for every parameter, with random weights (the
+// transition kernel included) and random windows, for both policy inputs.
+class VinGradients : public ::testing::TestWithParam<NetworkConfig::PolicyInput>
 {
-    const auto cfg = NetworkConfig::defaults(NetworkConfig::Arch::VIN, 16);
+};
+
+TEST_P(VinGradients, EqualThePlainFormulation)
+{
+    auto cfg = NetworkConfig::defaults(NetworkConfig::Arch::VIN, 16);
+    cfg.policyInput = GetParam();
     torch::manual_seed(5);
     Model model = Model::create(cfg, 5);
     auto net = model.impl()->net;
@@ -173,8 +180,12 @@ TEST(VinReference, GradientsEqualThePlainFormulation)
     for (int k = 1; k < cfg.K; ++k)
         value = std::get<0>((qr + torch::conv2d(value, q["transition"], {}, 1, 1)).max(1, true));
     const std::int64_t c = S / 2;
-    auto plainLogits = torch::linear(value.select(1, 0).narrow(1, c - 1, 3).narrow(2, c - 1, 3).reshape({B, 9}),
-                                     q["policy.weight"]);
+    torch::Tensor policyInput;
+    if (cfg.policyInput == NetworkConfig::PolicyInput::NeighbourValues)
+        policyInput = value.select(1, 0).narrow(1, c - 1, 3).narrow(2, c - 1, 3).reshape({B, 9});
+    else  // one more full Bellman update, read at the start cell
+        policyInput = (qr + torch::conv2d(value, q["transition"], {}, 1, 1)).select(3, c).select(2, c);
+    auto plainLogits = torch::linear(policyInput, q["policy.weight"]);
     torch::nn::functional::cross_entropy(plainLogits, labels).backward();
 
     const double scale = plainLogits.abs().max().item<double>();
@@ -189,3 +200,9 @@ TEST(VinReference, GradientsEqualThePlainFormulation)
             << name << ": gradients differ (max |reference| " << norm << ")";
     }
 }
+
+INSTANTIATE_TEST_SUITE_P(VinReference, VinGradients,
+                         ::testing::Values(NetworkConfig::PolicyInput::NeighbourValues, NetworkConfig::PolicyInput::StartQ),
+                         [](const auto &info) {
+                             return std::string(info.param == NetworkConfig::PolicyInput::StartQ ? "StartQ" : "NeighbourValues");
+                         });

@@ -60,6 +60,16 @@ namespace avin::learning
         /// AVIN only: one value-transition kernel for all levels (the authors' code) or one per
         /// level.
         bool sharedTransition = true;
+        /// What the reactive policy (a linear layer, no bias) reads. StartQ: the Q values of the
+        /// start cell after one more Bellman update (the paper's VIN and HVIN baselines, Tamar et
+        /// al.: "policy on the start cell"). NeighbourValues: the state values of the start's 3 x 3
+        /// neighbourhood (the paper's AVIN; VIN and HVIN models written before this field).
+        enum class PolicyInput
+        {
+            NeighbourValues,
+            StartQ
+        };
+        PolicyInput policyInput = PolicyInput::NeighbourValues;
         /// AVIN-SE2 only: orientations of Level-1 (the lattice's headings, 16); level l has
         /// numOrientations / 2^(l-1) (16 / 8 / 4), so it must be divisible by 2^(levels-1) with
         /// at least 2 orientations at the top level.
@@ -100,13 +110,16 @@ namespace avin::learning
         /// Flat key -> value description of the fields that matter for @p arch (for model
         /// cards and architecture checks when loading weights). Keys: arch, map_size, k,
         /// levels, features, q_channels, actions, and for HVIN refine_iterations, for AVIN
-        /// level_features ("1,2,6") and shared_transition ("true"/"false"), for AVIN-SE2 also
+        /// level_features ("1,2,6") and shared_transition ("true"/"false"), for VIN and HVIN
+        /// policy_input ("start_q" / "neighbour_values"), for AVIN-SE2 also
         /// orientations ("16"), footprint ("centauro") and resolution ("0.2", shortest
         /// round-trip decimal).
         std::map<std::string, std::string> describe() const;
 
         /// Inverse of describe(): unknown keys, malformed numbers and invalid configs throw
-        /// avin::InputError; missing keys take defaults(arch, map_size, levels).
+        /// avin::InputError; missing keys take defaults(arch, map_size, levels), except a VIN or
+        /// HVIN description without policy_input: it was written before the key existed, when
+        /// those policies read the neighbour values, so it reads as neighbour_values.
         static NetworkConfig fromDescription(const std::map<std::string, std::string> &description);
 
         bool operator==(const NetworkConfig &other) const;
