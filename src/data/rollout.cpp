@@ -44,10 +44,39 @@ namespace avin::data
             }
         }
         std::fill(g, g + static_cast<std::size_t>(S) * S, 0.0f);
-        const int gc = goal.x - x0, gr = goal.y - y0;
-        if (gc >= 0 && gr >= 0 && gc < S && gr < S)
-            g[static_cast<std::size_t>(gr) * S + gc] = se2 ? static_cast<float>(goal.h + 1) : 1.0f;
+        if (goalInWindow(robot, goal, S))
+            g[static_cast<std::size_t>(goal.y - y0) * S + (goal.x - x0)] = se2 ? static_cast<float>(goal.h + 1) : 1.0f;
         out.heading[static_cast<std::size_t>(b)] = robot.h;
+    }
+
+    bool goalInWindow(const Pose &robot, const Pose &goal, int windowSize)
+    {
+        const int half = windowSize / 2, c = goal.x - (robot.x - half), r = goal.y - (robot.y - half);
+        return c >= 0 && c < windowSize && r >= 0 && r < windowSize;  // fillWindow's goal cell test
+    }
+
+    GoalVisibility goalVisibility(const Dataset &ds, int windowSize)
+    {
+        if (windowSize < 1)
+            throw InputError("--window", "", "must be >= 1, got " + std::to_string(windowSize));
+        GoalVisibility v;
+        std::size_t atStart = 0, along = 0;
+        for (const auto &e : ds.environments)
+            for (const auto &t : e.tasks)
+            {
+                ++v.tasks;
+                atStart += goalInWindow(t.path.front(), t.goal, windowSize);
+                bool all = true;
+                for (const auto &p : t.path)
+                    all = all && goalInWindow(p, t.goal, windowSize);
+                along += all;
+            }
+        if (v.tasks)
+        {
+            v.atStart = static_cast<double>(atStart) / v.tasks;
+            v.alongExpertPath = static_cast<double>(along) / v.tasks;
+        }
+        return v;
     }
 
     const char *outcomeName(RolloutOutcome o)

@@ -97,6 +97,37 @@ TEST(Rollout, ExpertPolicySucceedsEverywhereWithOptimalCost)
     }
 }
 
+TEST(Rollout, GoalVisibilityCountsTasksWhoseGoalStaysInTheWindow)
+{
+    // fillWindow's rule: the goal is in the window iff its cell lands in [0, S)^2 around the robot.
+    EXPECT_TRUE(goalInWindow(Pose{10, 10, 0}, Pose{13, 6, 0}, 8));   // offsets (+3, -4): cells (7, 0)
+    EXPECT_FALSE(goalInWindow(Pose{10, 10, 0}, Pose{14, 10, 0}, 8));  // +4 is cell 8: outside
+    EXPECT_FALSE(goalInWindow(Pose{10, 10, 0}, Pose{10, 5, 0}, 8));   // -5 is cell -1
+    WindowBatch w;
+    w.resize(8, 1);
+    const auto empty = grid::OccupancyGrid::fromAscii(std::string(20, '.') + "\n");
+    fillWindow(empty, Pose{10, 0, 0}, Pose{13, 0, 0}, false, w, 0);
+    EXPECT_EQ(w.goalAt(0)[4 * 8 + 7], 1.0f);
+    // Two tasks from (4, 0) on a 1 x 12 corridor: a goal 3 cells away stays visible in a 8-window;
+    // one whose path first runs 6 cells away from it does not (visible at the start only).
+    Dataset ds;
+    Environment e;
+    e.map = grid::OccupancyGrid::fromAscii(std::string(12, '.') + "\n");
+    e.start = Pose{4, 0, 0};
+    Task near, far;
+    near.goal = Pose{7, 0, 0};
+    near.path = {Pose{4, 0, 0}, Pose{5, 0, 0}, Pose{6, 0, 0}, Pose{7, 0, 0}};
+    far.goal = Pose{1, 0, 0};
+    far.path = {Pose{4, 0, 0}, Pose{5, 0, 0}, Pose{6, 0, 0}, Pose{5, 0, 0}, Pose{4, 0, 0}, Pose{3, 0, 0}, Pose{2, 0, 0}, Pose{1, 0, 0}};
+    e.tasks = {near, far};
+    ds.environments.push_back(e);
+    const auto v = goalVisibility(ds, 8);
+    EXPECT_EQ(v.tasks, 2u);
+    EXPECT_DOUBLE_EQ(v.atStart, 1.0);
+    EXPECT_DOUBLE_EQ(v.alongExpertPath, 0.5);  // at (6, 0) the goal (1, 0) is 5 cells left: outside
+    EXPECT_THROW(goalVisibility(ds, 0), avin::InputError);
+}
+
 TEST(Rollout, CollisionOscillationAndStepLimitEndARollout)
 {
     auto map = grid::OccupancyGrid::fromAscii(

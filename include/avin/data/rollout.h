@@ -37,6 +37,21 @@ namespace avin::data
     /** Writes the robot-centred window of @p map around @p robot (goal @p goal) into slot b. */
     void fillWindow(const grid::OccupancyGrid &map, const Pose &robot, const Pose &goal, bool se2, WindowBatch &out, int b);
 
+    /** True when @p goal lies inside the @p windowSize window that fillWindow centres on @p robot
+     *  (otherwise the window's goal map is empty). */
+    bool goalInWindow(const Pose &robot, const Pose &goal, int windowSize);
+
+    /** How often a robot-centred policy can see its goal: the share of the dataset's tasks whose
+     *  goal is in the window at the start, and at every pose of the expert path (an upper bound on
+     *  the success of any window-only policy that follows the expert). */
+    struct GoalVisibility
+    {
+        std::size_t tasks{0};
+        double atStart{0};
+        double alongExpertPath{0};
+    };
+    GoalVisibility goalVisibility(const Dataset &ds, int windowSize);
+
     /** Chooses one action per window (2D: 0..7; SE(2): 0..9). */
     using BatchPolicy = std::function<void(WindowBatch &windows, std::vector<int> &actions)>;
 
