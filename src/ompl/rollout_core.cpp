@@ -38,14 +38,6 @@ namespace avin::planning::detail
         return "?";
     }
 
-    bool goalInWindow(const data::Pose &robot, const data::Pose &goal, int windowSize)
-    {
-        // The same test as data::fillWindow's for drawing the goal.
-        const int half = windowSize / 2;
-        const int c = goal.x - (robot.x - half), r = goal.y - (robot.y - half);
-        return c >= 0 && r >= 0 && c < windowSize && r < windowSize;
-    }
-
     bool selectSubgoal(const std::vector<double> &costToGo, int width, int height, const data::Pose &robot,
                        int windowSize, int &x, int &y)
     {

@@ -88,8 +88,7 @@ namespace avin::planning::detail
         int rejectedAction{-1};
     };
 
-    /** Whether @p goal lies in the S x S window centred on @p robot (what data::fillWindow shows). */
-    bool goalInWindow(const data::Pose &robot, const data::Pose &goal, int windowSize);
+    using data::goalInWindow;  // whether data::fillWindow shows @p goal in the window around @p robot
 
     /** The cell of the S x S window around @p robot (inside the map) with the least finite
      *  @p costToGo; ties go to the first in row-major window order. False if no such cell. */
