@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "avin/data/dataset.h"
 #include "avin/grid/error.h"
 #include "avin/learning/evaluator.h"
@@ -180,6 +182,43 @@ TEST(Training, BudgetSpentBeforeAnyValidationStillValidatesAndRecordsTheModel)
     for (std::string line; std::getline(again, line);)
         ++rows;
     EXPECT_EQ(rows, 3);
+}
+
+TEST(Training, WorldsWithDifferentMoveRulesAreNotMixedAndTheCardSaysWhichOne)
+{
+    const auto dir = tempDir();
+    data::GenerateOptions g;
+    g.size = 16;
+    g.numEnvironments = 6;
+    g.threads = 1;
+    g.seed = 9;
+    g.cornerCutting = true;
+    const auto cuttingVal = (dir / "val_cc.avds").string();
+    data::saveDataset(data::generateDataset(g), cuttingVal);
+    auto o = tinyOptions((dir / "mixed.pt").string());
+    o.resume = false;
+    o.epochs = 1;
+    o.validationSet = cuttingVal;  // training set: no corner cutting
+    try
+    {
+        train(o);
+        ADD_FAILURE() << "a corner-cutting validation set was accepted for a training set without";
+    }
+    catch (const InputError &e)
+    {
+        EXPECT_NE(std::string(e.what()).find("corner cutting"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find(cuttingVal), std::string::npos) << e.what();
+    }
+    // Same rule on both sides: trains, and the card records the rule.
+    g.numEnvironments = 12;
+    g.seed = 10;
+    const auto cuttingTrain = (dir / "train_cc.avds").string();
+    data::saveDataset(data::generateDataset(g), cuttingTrain);
+    o.trainSet = cuttingTrain;
+    train(o);
+    std::ifstream in(o.output + ".json");
+    const auto card = nlohmann::json::parse(in);
+    EXPECT_EQ(card.at("dataset").at("corner_cutting"), true);
 }
 
 TEST(Training, BadOptionsAreRefusedNamingTheOption)
