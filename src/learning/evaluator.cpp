@@ -99,14 +99,12 @@ namespace avin::learning
         // Accuracy: the network's first action from the start against the expert's, full paths.
         std::size_t correct = 0;
         {
-            std::vector<int> expert;
             const std::size_t nEnv = opt.maxEnvironments > 0 ? std::min<std::size_t>(ds.environments.size(), opt.maxEnvironments)
                                                              : ds.environments.size();
             for (std::size_t e = 0; e < nEnv; ++e)
                 for (std::size_t k = 0; k < ds.environments[e].tasks.size(); ++k)
                 {
                     const auto &t = ds.environments[e].tasks[k];
-                    expert.push_back(data::pathActions({t.path[0], t.path[1]}, ds.kind, ds.numHeadings)[0]);
                     EvalTaskRecord r;
                     r.environment = e;
                     r.task = k;
@@ -114,7 +112,7 @@ namespace avin::learning
                     r.goal = t.goal;
                     r.expertActions = static_cast<int>(t.path.size()) - 1;
                     r.optimalCost = t.cost;
-                    r.expertFirstAction = expert.back();
+                    r.expertFirstAction = data::pathActions({t.path[0], t.path[1]}, ds.kind, ds.numHeadings)[0];
                     m.perTask.push_back(r);
                 }
             data::WindowBatch w;
@@ -128,7 +126,7 @@ namespace avin::learning
                 model.act(w, actions);
                 for (std::size_t i = begin; i < end; ++i)
                 {
-                    correct += actions[i - begin] == expert[i];
+                    correct += actions[i - begin] == m.perTask[i].expertFirstAction;
                     m.perTask[i].networkFirstAction = actions[i - begin];
                 }
             }

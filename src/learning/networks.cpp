@@ -236,8 +236,7 @@ namespace avin::learning
             // Q(start, a) = qr(start, a) + sum over the 3 x 3 taps of transition(a) * V: a 1 x 1
             // output of the conv on the start's neighbourhood, no full-map update needed.
             auto patch = value.narrow(2, row - 1, 3).narrow(3, col - 1, 3);
-            auto q = qr.select(3, col).select(2, row) + torch::conv2d(patch, transition).flatten(1);
-            return q;
+            return qr.select(3, col).select(2, row) + torch::conv2d(patch, transition).flatten(1);
         }
     }  // namespace
 

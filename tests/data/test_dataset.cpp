@@ -29,6 +29,22 @@ namespace
     {
         std::ofstream(p, std::ios::binary) << s;
     }
+    /** loadDataset(@p path) must throw an InputError that names the file and contains @p hint. */
+    void expectLoadRejected(const std::string &path, const std::string &hint, const char *label)
+    {
+        try
+        {
+            loadDataset(path);
+            ADD_FAILURE() << label << ": accepted";
+        }
+        catch (const InputError &e)
+        {
+            const std::string msg = e.what();
+            EXPECT_NE(msg.find(path), std::string::npos) << label << ": " << msg;
+            EXPECT_NE(msg.find(hint), std::string::npos) << label << ": " << msg;
+        }
+    }
+
     GenerateOptions small(DatasetKind k, int envs = 12, int threads = 1)
     {
         GenerateOptions o;
@@ -132,17 +148,7 @@ TEST(Dataset, CorruptedTruncatedAndForeignFilesAreRejected)
     auto expectRejected = [&](const std::string &bytes, const std::string &hint, const char *label) {
         const auto bad = tempPath("bad.avds");
         writeAll(bad, bytes);
-        try
-        {
-            loadDataset(bad);
-            ADD_FAILURE() << label << ": accepted";
-        }
-        catch (const InputError &e)
-        {
-            const std::string msg = e.what();
-            EXPECT_NE(msg.find(bad), std::string::npos) << label << ": " << msg;
-            EXPECT_NE(msg.find(hint), std::string::npos) << label << ": " << msg;
-        }
+        expectLoadRejected(bad, hint, label);
     };
     expectRejected("", "not an AVIN dataset", "empty");
     expectRejected("P5\n32 32\n255\n", "not an AVIN dataset", "foreign");
@@ -164,15 +170,7 @@ TEST(Dataset, InconsistentContentWithValidChecksumIsRejected)
     ds.environments[1].tasks[0].path[1].x += 5;  // not one move apart any more
     const auto p = tempPath("inconsistent.avds");
     saveDataset(ds, p);
-    try
-    {
-        loadDataset(p);
-        ADD_FAILURE() << "accepted";
-    }
-    catch (const InputError &e)
-    {
-        EXPECT_NE(std::string(e.what()).find("not one action apart"), std::string::npos) << e.what();
-    }
+    expectLoadRejected(p, "not one action apart", "inconsistent path");
 }
 
 TEST(Dataset, CornerCuttingIsA2DExpertOptionThatTravelsInTheFile)
@@ -223,15 +221,7 @@ TEST(Dataset, CornerCuttingIsA2DExpertOptionThatTravelsInTheFile)
         h = (h ^ static_cast<unsigned char>(hostile[i])) * 1099511628211ULL;
     std::memcpy(&hostile[hostile.size() - 8], &h, 8);
     writeAll(plain, hostile);
-    try
-    {
-        loadDataset(plain);
-        ADD_FAILURE() << "unknown flags accepted";
-    }
-    catch (const InputError &e)
-    {
-        EXPECT_NE(std::string(e.what()).find("flags"), std::string::npos) << e.what();
-    }
+    expectLoadRejected(plain, "flags", "unknown flag bits");
 
     // SE(2) checks the swept footprint: corner cutting does not apply there.
     auto se2 = small(DatasetKind::SE2, 1);
