@@ -3,6 +3,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "avin/grid/atomic_file.h"
 #include "avin/grid/error.h"
 #include "model_impl.h"
@@ -218,6 +220,24 @@ namespace avin::learning
         auto impl = impl_;
         Model self(impl);
         return [self](data::WindowBatch &w, std::vector<int> &actions) { self.act(w, actions); };
+    }
+
+    std::optional<bool> cardCornerCutting(const std::string &modelPath)
+    {
+        const std::string cardPath = modelPath + ".json";
+        std::ifstream in(cardPath);
+        if (!in)
+            return std::nullopt;
+        const nlohmann::json card = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+        if (card.is_discarded() || !card.is_object())
+            throw InputError(cardPath, "", "model card is not a JSON object");
+        const auto dataset = card.find("dataset");
+        if (dataset == card.end() || !dataset->is_object() || !dataset->contains("corner_cutting"))
+            return std::nullopt;
+        const nlohmann::json &rule = (*dataset)["corner_cutting"];
+        if (!rule.is_boolean())
+            throw InputError(cardPath, "dataset.corner_cutting", "expected true or false, found " + rule.dump());
+        return rule.get<bool>();
     }
 
     double peakRssMiB()

@@ -181,7 +181,7 @@ namespace avin::planning
                 };
                 static const std::set<std::string> declared = {
                     "name", "world", "robot", "model", "objective", "objective.threshold", "threshold", "statespace",
-                    "solution_length", "resolution", "turningradius", "control", "start.x", "start.y", "start.theta",
+                    "solution_length", "resolution", "corner_cutting", "turningradius", "control", "start.x", "start.y", "start.theta",
                     "goal.x", "goal.y", "goal.theta", "volume.min.x", "volume.min.y", "volume.max.x", "volume.max.y",
                     "generate.kind", "generate.size", "generate.count", "generate.seed"};
                 if (!declared.count(key))
@@ -231,6 +231,8 @@ namespace avin::planning
                     if (p.resolution <= 0)
                         fail(v.line, "resolution must be > 0 (metres per planning cell)");
                 }
+                else if (key == "corner_cutting")
+                    p.cornerCutting = integer(v, key, 0, 1) == 1;
                 else if (key == "turningradius" || key == "control" || key == "solution_length")
                     fail(v.line, "'" + key + "' (OMPL.app: car/control problems) is not supported");
                 else if (key.rfind("start.", 0) == 0)
@@ -299,6 +301,8 @@ namespace avin::planning
                     if (!seen_.count("start.x") || !seen_.count("start.y") || !seen_.count("goal.x") || !seen_.count("goal.y"))
                         fail(L, "[problem] start.x, start.y, goal.x and goal.y are all required");
                 }
+                if (p.cornerCutting && p.statespace == "se2")
+                    fail(L, "[problem] corner_cutting applies to 2D grid problems (statespace = realvector2), not SE(2)");
                 if (p.name.empty())
                     p.name = p.generate ? p.generate->kind + "_" + std::to_string(p.generate->size)
                                         : std::filesystem::path(p.world).stem().string();

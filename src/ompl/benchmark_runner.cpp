@@ -412,7 +412,7 @@ namespace avin::planning
                 }
                 else
                 {
-                    auto problem = std::make_shared<Grid2DProblem>(env.map, pc.resolution);
+                    auto problem = std::make_shared<Grid2DProblem>(env.map, pc.resolution, pc.cornerCutting);
                     bp.grid = problem->grid();
                     auto st = problem->cellState(s.x, s.y), gt = problem->cellState(t.x, t.y);
                     bp.start[0] = st->values[0];
@@ -473,7 +473,7 @@ namespace avin::planning
             }
             else
             {
-                auto problem = std::make_shared<Grid2DProblem>(map, pc.resolution);
+                auto problem = std::make_shared<Grid2DProblem>(map, pc.resolution, pc.cornerCutting);
                 bp.grid = problem->grid();
                 finish(bp, problem->spaceInformation(), problem->state(bp.start[0], bp.start[1]),
                        problem->state(bp.goal[0], bp.goal[1]), bp.name);

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include <ompl/base/SpaceInformation.h>
@@ -30,7 +31,7 @@ namespace avin::planning
     Grid2DAVINRollout::Grid2DAVINRollout(const ob::SpaceInformationPtr &si, GridPtr grid)
       : RolloutPlanner<Grid2DAStar>(si, std::move(grid), "Grid2DAVINRollout", false)
     {
-        // The policy's diagonal moves never cut corners: A*'s corner-cutting option does not apply.
+        // The policy's diagonal moves follow the problem's motion validator (setup()), not a parameter.
         params().remove("corner_cutting");
     }
 
@@ -45,6 +46,16 @@ namespace avin::planning
         try
         {
             loadModel();
+            // Move by the problem's rule, so that every path the rollout returns is valid there.
+            const auto mv = std::dynamic_pointer_cast<GridMotionValidator>(si_->getMotionValidator());
+            const bool worldCuts = mv && mv->getAllowCornerCutting();
+            setCornerCutting(worldCuts);
+            const std::optional<bool> trainedCuts = learning::cardCornerCutting(getModel());
+            if (trainedCuts.value_or(false) != worldCuts)
+                OMPL_WARN("%s: model %s was trained %s corner cutting%s, the problem has it %s: the policy plans "
+                          "for another move rule",
+                          getName().c_str(), getModel().c_str(), trainedCuts.value_or(false) ? "with" : "without",
+                          trainedCuts ? "" : " (its card does not say; assumed)", worldCuts ? "on" : "off");
         }
         catch (const std::exception &e)
         {

@@ -5,7 +5,9 @@
 #include <filesystem>
 #include <functional>
 #include <fstream>
+#include <optional>
 #include <sstream>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -219,6 +221,35 @@ TEST(Training, WorldsWithDifferentMoveRulesAreNotMixedAndTheCardSaysWhichOne)
     std::ifstream in(o.output + ".json");
     const auto card = nlohmann::json::parse(in);
     EXPECT_EQ(card.at("dataset").at("corner_cutting"), true);
+    EXPECT_EQ(cardCornerCutting(o.output), std::optional<bool>(true));
+
+    // The card reader the OMPL planners use: no card or no entry = unknown; a broken card is an
+    // error naming it.
+    EXPECT_EQ(cardCornerCutting((dir / "no_such_model.pt").string()), std::nullopt);
+    const auto cardOf = [&](const std::string &name, const std::string &text) {
+        const auto model = (dir / name).string();
+        std::ofstream(model + ".json") << text;
+        return model;
+    };
+    EXPECT_EQ(cardCornerCutting(cardOf("old.pt", R"({"dataset": {"kind": "grid2d"}})")), std::nullopt);
+    EXPECT_EQ(cardCornerCutting(cardOf("plain.pt", R"({"dataset": {"corner_cutting": false}})")), std::optional<bool>(false));
+    for (const auto &[name, text, hint] : {std::tuple<std::string, std::string, std::string>{"trunc.pt", R"({"dataset": {"corn)", "not a JSON object"},
+                                           {"array.pt", "[1, 2]", "not a JSON object"},
+                                           {"empty.pt", "", "not a JSON object"},
+                                           {"number.pt", R"({"dataset": {"corner_cutting": 1}})", "expected true or false, found 1"}})
+    {
+        const auto model = cardOf(name, text);
+        try
+        {
+            cardCornerCutting(model);
+            ADD_FAILURE() << name << " accepted";
+        }
+        catch (const InputError &e)
+        {
+            EXPECT_NE(std::string(e.what()).find(model + ".json"), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find(hint), std::string::npos) << e.what();
+        }
+    }
 }
 
 TEST(Training, BadOptionsAreRefusedNamingTheOption)

@@ -13,6 +13,7 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 
 #include <unistd.h>
@@ -276,6 +277,73 @@ TEST(OmplGrid2DAVINRollout, MatchesDataRolloutValidPathsAndSuccess)
     EXPECT_GE(tasks, 50);
     EXPECT_GE(rate, 0.5);
     EXPECT_GT(matchedFully, tasks / 2);
+}
+
+// A model trained with corner cutting, on problems that allow it: the planner moves by the problem's
+// GridMotionValidator rule (its corner_cutting follows it), step for step the data layer's rollout
+// under the same rule, and the paths it returns pass that validator, corner cuts included.
+TEST(OmplGrid2DAVINRollout, FollowsTheProblemsCornerCuttingRule)
+{
+    const std::string ccModel = std::string(AVIN_SOURCE_DIR) + "/models/avin2d_grid2d_32_f64_cc.pt";
+    ASSERT_EQ(learning::cardCornerCutting(ccModel), std::optional<bool>(true));
+    ASSERT_EQ(learning::cardCornerCutting("/nonexistent/model.pt"), std::nullopt);
+    data::GenerateOptions go;
+    go.kind = data::DatasetKind::Grid2D;
+    go.size = 32;
+    go.numEnvironments = 4;
+    go.tasksPerEnvironment = 7;
+    go.seed = 515151;  // not the training seed (1)
+    go.threads = 1;
+    go.cornerCutting = true;
+    const data::Dataset ds = data::generateDataset(go);
+    const learning::Model model = learning::Model::load(ccModel);
+    learning::Model::setThreads(1);
+
+    int tasks = 0, reached = 0, cornerCuts = 0;
+    for (const auto &env : ds.environments)
+    {
+        for (const bool worldCuts : {true, false})
+        {
+            Grid2DProblem p(env.map, 0.0, worldCuts);
+            for (const auto &t : env.tasks)
+            {
+                data::RolloutTask rt{&env.map, env.start, t.goal, 4 * (32 + 32), t.cost};
+                data::RolloutOptions ro;
+                ro.windowSize = model.config().mapSize;
+                ro.maxBatch = 1;
+                ro.cornerCutting = worldCuts;
+                const data::RolloutResult ref = data::rollout({rt}, model.policy(), ro)[0];
+
+                og::SimpleSetup ss(p.spaceInformation());
+                ss.setStartAndGoalStates(p.cellState(env.start.x, env.start.y), p.cellState(t.goal.x, t.goal.y));
+                auto planner = rollout2D(ss.getSpaceInformation(), ccModel);
+                planner->setSubgoals(false);
+                ss.setPlanner(planner);
+                ss.setup();
+                EXPECT_EQ(planner->getCornerCutting(), worldCuts);
+                const ob::PlannerStatus status = ss.solve(30.0);
+                ASSERT_TRUE(status == ob::PlannerStatus::EXACT_SOLUTION ||
+                            status == ob::PlannerStatus::APPROXIMATE_SOLUTION)
+                    << status.asString();
+                ASSERT_EQ(planner->getRollout(), ref.path) << "task " << tasks << ", corner cutting " << worldCuts;
+                expectValidPath(ss.getSpaceInformation(), ss.getSolutionPath());
+                if (!worldCuts)
+                    continue;
+                ++tasks;
+                reached += status == ob::PlannerStatus::EXACT_SOLUTION;
+                for (std::size_t i = 1; i < ref.path.size(); ++i)
+                {
+                    const data::Pose &a = ref.path[i - 1], &b = ref.path[i];
+                    cornerCuts += a.x != b.x && a.y != b.y &&
+                                  (env.map.occupied(b.x, a.y) || env.map.occupied(a.x, b.y));
+                }
+            }
+        }
+    }
+    std::cout << "[ corner cutting ] tasks " << tasks << ", reached " << reached << ", corner cuts " << cornerCuts
+              << std::endl;
+    EXPECT_GE(reached, tasks / 2);
+    EXPECT_GT(cornerCuts, 0);  // the rule was exercised: those moves fail a strict validator
 }
 
 namespace

@@ -157,6 +157,9 @@ TEST(BenchmarkConfig, SeveralProblemsAndGeneratedSets)
     EXPECT_EQ(cfg.problems[1].statespace, "se2");
     EXPECT_EQ(cfg.problems[2].statespace, "realvector2");  // a 2D set defaults to the 2D state space
     EXPECT_EQ(cfg.problems[2].name, "maze2d_16");
+    EXPECT_FALSE(cfg.problems[2].cornerCutting);
+    const auto cc = parse(text + "corner_cutting = 1\n");
+    EXPECT_TRUE(cc.problems[2].cornerCutting);
 }
 
 TEST(BenchmarkConfig, MalformedFilesGiveClearErrors)
@@ -194,6 +197,9 @@ TEST(BenchmarkConfig, MalformedFilesGiveClearErrors)
     expectError(std::string("[problem]\nworld=x.map\nstart.x=0\nstart.y=0\ngoal.x=1\ngoal.y=1\nstatespace=realvector2\n") +
                     "[benchmark]\ntime_limit=1\nmem_limit=1\nrun_count=1\n",
                 0, "no planner");
+    expectError(std::string(BASE) + "[problem]\ngenerate.kind = grid2d\ncorner_cutting = 2\n", 35, "corner_cutting");
+    expectError(std::string(BASE) + "[problem]\ngenerate.kind = se2\ncorner_cutting = 1\n", 33,
+                "corner_cutting applies to 2D grid problems");
     expectError(std::string("garbage\0data", 12), 1, "NUL byte");
     expectError("[benchmark]\ntime_limit=1\nmem_limit=1\nrun_count=1\n[planner]\nrrt=\n", 0, "no [problem] section");
     expectError(replaceLine(BASE, "[problem]\nname", "[problem]\ngenerate.kind = se2\nname"), 3, "takes no world");

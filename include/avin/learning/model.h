@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -81,6 +82,13 @@ namespace avin::learning
         }
         std::shared_ptr<Impl> impl_;
     };
+
+    /** The 2D move rule of the data a model file was trained on, from its card (`<modelPath>.json`,
+     *  entry dataset.corner_cutting): true = diagonal moves may pass between two blocked cells.
+     *  Empty when there is no card or the card has no such entry (cards written before the rule was
+     *  recorded, whose data had no corner cutting). Throws avin::InputError naming the card when it
+     *  is not valid JSON or the entry is not a boolean. */
+    std::optional<bool> cardCornerCutting(const std::string &modelPath);
 
     /** Peak resident set size of this process so far, in MiB (VmHWM). */
     double peakRssMiB();

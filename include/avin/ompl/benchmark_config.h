@@ -51,6 +51,7 @@ namespace avin::planning
         std::optional<double> objectiveThreshold;
         std::string statespace{"se2"};  ///< se2 | realvector2 (2D grid world)
         double resolution{0.0};          ///< planning cell size [m]; 0 = default (0.2 for se2, the map's for 2D)
+        bool cornerCutting{false};       ///< realvector2: diagonal motions may pass between two blocked cells
         /** generate.* : a generated problem set instead of world/start/goal. */
         struct Generate
         {

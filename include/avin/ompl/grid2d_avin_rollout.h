@@ -14,9 +14,11 @@ namespace avin::planning
        The paper's 2D experiments through OMPL: from the start cell, every step builds the
        robot-centred window of the grid (cells outside the map are obstacles; the goal map holds 1
        at the goal cell), runs the network once (batch 1) and moves to the neighbour its action
-       names (search::MOVE_DX / MOVE_DY; diagonals never cut corners, as the datasets' expert). A move
-       into an obstacle or off the map is not applied: the rollout stops with an approximate
-       solution.
+       names (search::MOVE_DX / MOVE_DY). A move into an obstacle or off the map is not applied: the
+       rollout stops with an approximate solution. Diagonal moves follow the problem's rule: they
+       may cut a corner only when its GridMotionValidator allows corner cutting, so every returned
+       path is valid there. A model whose card (dataset.corner_cutting) names the other rule is
+       used all the same, with a warning: it was trained on another world.
 
        A goal outside the S x S window is replaced by a subgoal: the window cell with the least
        obstacle-aware 2D cost-to-go to the goal cell (one Dijkstra per query, recomputed per step;
@@ -29,7 +31,8 @@ namespace avin::planning
        termination condition (polled after every network call) is true.
 
        The problem, anchors, joins, goal types, solution path and planner data are Grid2DAStar's;
-       its `corner_cutting` and `weight` parameters do not apply and are not declared
+       its `weight` parameter does not apply and `corner_cutting` follows the motion validator, so
+       neither is declared
        (expansions = network calls, search time = rollout time).
 
        Parameters: model (an AVIN-2D, VIN or HVIN model file, loaded at setup(); an AVIN-SE2 model
