@@ -377,6 +377,7 @@ namespace avin::planning
             go.resolution = se2Resolution;
             go.footprint = footprint;
             go.threads = 0;
+            go.cornerCutting = pc.cornerCutting;  // the tasks of that world (2D only; SE(2) refused by the parser)
             data::Dataset ds;
             try
             {

@@ -6,11 +6,16 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <malloc.h>
+#include <time.h>
 #include <unistd.h>
+
+#include <ATen/Context.h>
+#include <torch/csrc/autograd/profiler.h>
 
 #include "avin/data/rollout.h"
 #include "avin/grid/error.h"
@@ -713,4 +718,63 @@ TEST(AvinSe2Speed, DISABLED_TrainStepAndLatency)
         }
     }
     torch::set_num_threads(1);
+}
+
+// A disabled profile of one AVIN-SE2 training step (32 x 32, batch 128, one thread): the thread's CPU
+// time in forward and backward, the Bellman convolution of the VI module alone at the same shape,
+// and with AVIN_PROFILE_TRACE=<file> a Chrome trace of one step (LibTorch's profiler; its durations
+// are wall time, so run it on a quiet machine). AVIN_PROFILE_MKLDNN=0 switches oneDNN off.
+//   avin_learning_tests --gtest_also_run_disabled_tests --gtest_filter='*AvinSe2Speed*StepProfile*'
+TEST(AvinSe2Speed, DISABLED_StepProfile)
+{
+    mallopt(M_MMAP_MAX, 0);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+    const auto threadCpu = [] {
+        timespec t{};
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+        return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+    };
+    if (const char *mkldnn = std::getenv("AVIN_PROFILE_MKLDNN"))
+        at::globalContext().setUserEnabledMkldnn(std::string(mkldnn) != "0");
+    torch::set_num_threads(1);
+    const auto config = NetworkConfig::defaults(Arch::AVINSE2, 32);
+    torch::manual_seed(1);
+    auto net = makeNetwork(config);
+    torch::optim::RMSprop optimiser(net->parameters(), torch::optim::RMSpropOptions(1e-3).eps(1e-6));
+    const auto b = randomSe2Batch(128, 32, 3);
+    const auto wall = [] { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); };
+    const auto step = [&] {
+        optimiser.zero_grad();
+        const double t0 = threadCpu(), w0 = wall();
+        auto loss = torch::nn::functional::cross_entropy(net->forward(b.occupancy, b.goal, b.heading), b.labels);
+        const double t1 = threadCpu(), w1 = wall();
+        loss.backward();
+        const double t2 = threadCpu(), w2 = wall();
+        optimiser.step();
+        return std::array<double, 5>{t1 - t0, t2 - t1, threadCpu() - t0, w1 - w0, w2 - w1};
+    };
+    for (int r = 0; r < 6; ++r)
+    {
+        const auto t = step();
+        std::printf("step %d%s: forward %.0f ms, backward %.0f ms, step %.0f ms of thread CPU; forward %.0f ms, "
+                    "backward %.0f ms of wall time\n",
+                    r, r == 0 ? " (warm-up)" : "", 1e3 * t[0], 1e3 * t[1], 1e3 * t[2], 1e3 * t[3], 1e3 * t[4]);
+    }
+    if (const char *trace = std::getenv("AVIN_PROFILE_TRACE"))
+    {
+        torch::autograd::profiler::RecordProfile guard(trace);
+        step();
+    }
+    // The VI module's Bellman convolution alone: rolled value maps [B x 28 images, 3, 10, 10] -> 10 Q maps.
+    auto rolled = torch::randn({128 * 28, 3, 10, 10}, torch::requires_grad());
+    auto weight = torch::randn({10, 3, 3, 3}, torch::requires_grad());
+    for (int r = 0; r < 4; ++r)
+    {
+        const double t0 = threadCpu();
+        auto q = torch::conv2d(rolled, weight);
+        const double t1 = threadCpu();
+        q.backward(torch::ones_like(q));
+        std::printf("Bellman convolution alone: forward %.1f ms, backward %.1f ms of thread CPU\n", 1e3 * (t1 - t0),
+                    1e3 * (threadCpu() - t1));
+    }
 }

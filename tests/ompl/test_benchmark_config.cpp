@@ -6,6 +6,8 @@
 
 #include "avin/grid/error.h"
 #include "avin/ompl/benchmark_config.h"
+#include "avin/ompl/benchmark_runner.h"
+#include "avin/ompl/grid2d_problem.h"
 
 using namespace avin::planning;
 
@@ -160,6 +162,28 @@ TEST(BenchmarkConfig, SeveralProblemsAndGeneratedSets)
     EXPECT_FALSE(cfg.problems[2].cornerCutting);
     const auto cc = parse(text + "corner_cutting = 1\n");
     EXPECT_TRUE(cc.problems[2].cornerCutting);
+}
+
+// corner_cutting = 1 builds the authors' 2D world: the problems' motion validator cuts corners.
+TEST(BenchmarkConfig, CornerCuttingBuildsProblemsWithThatRule)
+{
+    for (const bool cuts : {false, true})
+    {
+        std::string text = BASE;
+        text += "[problem]\nname = cc\ngenerate.kind = grid2d\ngenerate.size = 16\ngenerate.count = 3\n";
+        if (cuts)
+            text += "corner_cutting = 1\n";
+        const auto cfg = parse(text);
+        const auto built = avin::planning::buildProblems(cfg.problems[1], "/cfgs/test.cfg");
+        ASSERT_EQ(built.size(), 3u);
+        for (const auto &bp : built)
+        {
+            const auto mv = std::dynamic_pointer_cast<avin::planning::GridMotionValidator>(
+                bp.setup->getSpaceInformation()->getMotionValidator());
+            ASSERT_TRUE(mv) << bp.name;
+            EXPECT_EQ(mv->getAllowCornerCutting(), cuts) << bp.name;
+        }
+    }
 }
 
 TEST(BenchmarkConfig, MalformedFilesGiveClearErrors)
