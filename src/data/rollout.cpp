@@ -107,16 +107,10 @@ namespace avin::data
 
     namespace
     {
-        /// The expert's move rule: the target cell free and, unless the dataset allows corner
-        /// cutting, a diagonal's two orthogonal neighbours free too.
+        /// The expert's move rule (search::moveValid2D) on the map itself: cells outside it are occupied.
         bool moveValid2D(const grid::OccupancyGrid &m, const Pose &p, int a, bool cornerCutting)
         {
-            const int nx = p.x + search::MOVE_DX[a], ny = p.y + search::MOVE_DY[a];
-            if (m.occupied(nx, ny))
-                return false;
-            if ((a & 1) && !cornerCutting)
-                return m.isFree(nx, p.y) && m.isFree(p.x, ny);
-            return true;
+            return search::moveValid2D([&m](int x, int y) { return m.occupied(x, y); }, p.x, p.y, a, cornerCutting);
         }
     }  // namespace
 

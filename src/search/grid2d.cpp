@@ -26,8 +26,9 @@ namespace avin::search
             cost_[a] = moveCost2D(a);
         }
         widthDiv_ = detail::FastDivU32(static_cast<std::uint32_t>(width_));
-        // The move mask of every cell: the same rules as moveValid (target free, and for a diagonal
-        // without corner cutting both orthogonal neighbours free); none from an occupied cell.
+        // The move mask of every cell: the rule of moveValid2D (target free, and for a diagonal
+        // without corner cutting both orthogonal neighbours free; a test checks the two agree), none
+        // from an occupied cell.
         // Branch-free: bit a = neighbour a free; a diagonal (odd a) also needs its two orthogonal
         // neighbours a - 1 and a + 1 (mod 8), which the byte rotations line up with bit a.
         moves_.resize(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_));

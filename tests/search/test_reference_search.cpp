@@ -218,6 +218,27 @@ namespace
 
         const Grid2DEnvironment env(g, cornerCutting);
         ASSERT_EQ(env.numStates(), w * g.height());
+        // The move rule's three forms (the precomputed masks, moveValid, moveValid2D on the map that
+        // rollouts use) give exactly the reference's edges.
+        const auto blockedOnMap = [&g](int x, int y) { return blockedCell(g, x, y); };
+        for (int y = 0; y < g.height(); ++y)
+            for (int x = 0; x < w; ++x)
+            {
+                if (blockedCell(g, x, y))
+                {
+                    ASSERT_EQ(env.moveMask(env.stateId(x, y)), 0u);
+                    continue;
+                }
+                for (int a = 0; a < NUM_MOVES_2D; ++a)
+                {
+                    const int target = (y + MOVE_DY[a]) * w + (x + MOVE_DX[a]);
+                    const auto &edges = ref.out[static_cast<std::size_t>(y * w + x)];
+                    const bool inRef = std::any_of(edges.begin(), edges.end(), [&](const auto &e) { return e.to == target; });
+                    ASSERT_EQ(((env.moveMask(env.stateId(x, y)) >> a) & 1u) != 0, inRef) << x << "," << y << " move " << a;
+                    ASSERT_EQ(env.moveValid(x, y, a), inRef) << x << "," << y << " move " << a;
+                    ASSERT_EQ(moveValid2D(blockedOnMap, x, y, a, cornerCutting), inRef) << x << "," << y << " move " << a;
+                }
+            }
         AStar<Grid2DEnvironment> astar(env);  // one search object for all queries: exercises the stamping
         const int sStart = env.stateId(start % w, start / w);
 

@@ -80,6 +80,21 @@ namespace avin::search
     /** Action index of the move (dx, dy), or -1 if it is not one of the eight. */
     int moveIndex2D(int dx, int dy);
 
+    /** The 2D move rule, defined once for every layer (search, rollouts, datasets): moving with
+     *  @p action from cell (ix, iy) is valid when the target cell is not blocked and, for a diagonal
+     *  without corner cutting, neither of the two orthogonal neighbours it passes is blocked.
+     *  @p blocked(x, y) says whether a cell is blocked; cells outside the map must count as blocked. */
+    template <class Blocked>
+    bool moveValid2D(const Blocked &blocked, int ix, int iy, int action, bool allowCornerCutting)
+    {
+        const int nx = ix + MOVE_DX[action], ny = iy + MOVE_DY[action];
+        if (blocked(nx, ny))
+            return false;
+        if ((action & 1) && !allowCornerCutting)
+            return !blocked(nx, iy) && !blocked(ix, ny);
+        return true;
+    }
+
     class Grid2DEnvironment
     {
     public:
@@ -132,15 +147,11 @@ namespace avin::search
         {
             return ix >= 0 && iy >= 0 && ix < width_ && iy < height_ && !blocked_[padded(ix, iy)];
         }
-        /** Whether moving with @p action from free cell (ix, iy) is allowed. */
+        /** Whether moving with @p action from free cell (ix, iy) is allowed (moveValid2D). */
         bool moveValid(int ix, int iy, int action) const
         {
-            const int p = padded(ix, iy);
-            if (blocked_[p + offset_[action]])
-                return false;
-            if ((action & 1) && !allowCornerCutting_)
-                return !blocked_[p + MOVE_DX[action]] && !blocked_[p + MOVE_DY[action] * pw_];
-            return true;
+            return moveValid2D([this](int x, int y) { return blocked_[padded(x, y)] != 0; }, ix, iy, action,
+                               allowCornerCutting_);
         }
 
         /** Calls f(next, cost) for the valid moves from @p s in action order 0..7. An occupied cell has
