@@ -69,7 +69,10 @@ namespace avin::learning
         const bool se2 = ds.kind == data::DatasetKind::SE2;
         Model::setThreads(opt.threads);
         EvalMetrics m;
-        const auto tasks = rolloutTasks(ds, opt.maxEnvironments);
+        // The first nEnv environments, for the rollouts and the per-task records alike.
+        const std::size_t nEnv = opt.maxEnvironments > 0 ? std::min<std::size_t>(ds.environments.size(), opt.maxEnvironments)
+                                                         : ds.environments.size();
+        const auto tasks = rolloutTasks(ds, static_cast<int>(nEnv));
         m.tasks = tasks.size();
         if (tasks.empty())
             return m;
@@ -99,8 +102,6 @@ namespace avin::learning
         // Accuracy: the network's first action from the start against the expert's, full paths.
         std::size_t correct = 0;
         {
-            const std::size_t nEnv = opt.maxEnvironments > 0 ? std::min<std::size_t>(ds.environments.size(), opt.maxEnvironments)
-                                                             : ds.environments.size();
             for (std::size_t e = 0; e < nEnv; ++e)
                 for (std::size_t k = 0; k < ds.environments[e].tasks.size(); ++k)
                 {

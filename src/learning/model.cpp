@@ -234,7 +234,7 @@ namespace avin::learning
         const auto dataset = card.find("dataset");
         if (dataset == card.end() || !dataset->is_object() || !dataset->contains("corner_cutting"))
             return std::nullopt;
-        const nlohmann::json &rule = (*dataset)["corner_cutting"];
+        const nlohmann::json &rule = dataset->at("corner_cutting");
         if (!rule.is_boolean())
             throw InputError(cardPath, "dataset.corner_cutting", "expected true or false, found " + rule.dump());
         return rule.get<bool>();

@@ -181,9 +181,9 @@ namespace avin::planning
                 };
                 static const std::set<std::string> declared = {
                     "name", "world", "robot", "model", "objective", "objective.threshold", "threshold", "statespace",
-                    "solution_length", "resolution", "corner_cutting", "turningradius", "control", "start.x", "start.y", "start.theta",
-                    "goal.x", "goal.y", "goal.theta", "volume.min.x", "volume.min.y", "volume.max.x", "volume.max.y",
-                    "generate.kind", "generate.size", "generate.count", "generate.seed"};
+                    "solution_length", "resolution", "corner_cutting", "turningradius", "control", "start.x",
+                    "start.y", "start.theta", "goal.x", "goal.y", "goal.theta", "volume.min.x", "volume.min.y",
+                    "volume.max.x", "volume.max.y", "generate.kind", "generate.size", "generate.count", "generate.seed"};
                 if (!declared.count(key))
                 {
                     if (key.rfind("start.", 0) == 0 || key.rfind("goal.", 0) == 0 || key.rfind("volume.", 0) == 0)
