@@ -25,6 +25,7 @@ namespace avin::cli
             std::string arch = "AVIN2D";
             int size = 32, k = 0, levels = 0, features = 150;
             bool noResume = false;
+            std::string footprintContext;
             double budgetMinutes = 0;
         };
         auto o = std::make_shared<Opts>();
@@ -52,6 +53,12 @@ namespace avin::cli
         cmd->add_option("--seed", o->t.seed, "seed (weights and sampling)")->capture_default_str();
         cmd->add_option("--threads", o->t.threads, "intra-op threads")->capture_default_str();
         cmd->add_option("--device", o->t.device, "cpu | cuda")->capture_default_str();
+        cmd->add_option("--footprint-context", o->footprintContext,
+                        "AVINSE2: true (default) | false: the reward module sees the footprint's reach around each "
+                        "level's block (false: models and checkpoints written before this option)");
+        cmd->add_option("--init-weights", o->t.initWeights,
+                        "start from this model file's weights (same architecture and parameter shapes; ignored "
+                        "when resuming a checkpoint)");
         cmd->add_option("--card-note", o->t.dataDescription,
                         "free text for the model card: how the data was made, the budget, what was cut vs the paper");
         cmd->callback([o]() {
@@ -61,6 +68,14 @@ namespace avin::cli
             if (o->k > 0)
                 cfg.K = o->k;
             cfg.features = o->features;
+            if (!o->footprintContext.empty())
+            {
+                if (!cfg.isSE2())
+                    throw InputError("--footprint-context", "", "applies to AVINSE2 only");
+                if (o->footprintContext != "true" && o->footprintContext != "false")
+                    throw InputError("--footprint-context", "", "'" + o->footprintContext + "' is not true or false");
+                cfg.footprintContext = o->footprintContext == "true";
+            }
             cfg.validate();
             o->t.network = cfg;
             const auto s = learning::train(o->t);

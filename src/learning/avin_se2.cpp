@@ -309,6 +309,9 @@ namespace avin::learning
             footprintKernel_.push_back(kernel.unsqueeze(0).expand({F, O, side, side}).reshape({F * O, 1, side, side}).contiguous());
             footprintRadius_.push_back(radius);
             footprintCells_.push_back(std::move(cells));
+            // Context: as much of the footprint's reach around the block as the level's map has.
+            const int levelMapSide = config_.mapSize >> (l - 1), s = config_.levelSize();
+            contextMargin_.push_back(config_.footprintContext ? std::min(radius, (levelMapSide - s) / 2) : 0);
         }
         transition_ = register_parameter("transition", torch::zeros({config_.sharedTransition ? A : L * A, 1, 3, 3, 3}));
         policy_ = register_module("policy", torch::nn::Linear(torch::nn::LinearOptions(10, config_.numActions).bias(false)));
@@ -333,11 +336,15 @@ namespace avin::learning
         return level == 1 ? 1 : config_.levelFeatures[static_cast<std::size_t>(level - 1)];
     }
 
-    torch::Tensor AvinSe2Impl::footprintTransform(int level, const torch::Tensor &rawReward) const
+    torch::Tensor AvinSe2Impl::footprintTransform(int level, const torch::Tensor &rawReward, std::int64_t margin) const
     {
         const auto i = static_cast<std::size_t>(level - 1);
         const auto &kernel = footprintKernel_.at(i);
-        const std::int64_t pad = footprintRadius_[i];
+        if (margin < 0 || margin > footprintRadius_[i] || 2 * margin >= rawReward.size(2) || 2 * margin >= rawReward.size(3))
+            throw InputError("network", "footprint margin",
+                             std::to_string(margin) + " does not fit Level-" + std::to_string(level) + "'s reach " +
+                                 std::to_string(footprintRadius_[i]) + " and map " + detail::shapeText(rawReward));
+        const std::int64_t pad = footprintRadius_[i] - margin;
         return torch::conv2d(rawReward, kernel.to(rawReward.device(), rawReward.scalar_type()), {}, 1,
                              torch::IntArrayRef{pad, pad}, 1, kernel.size(0));
     }
@@ -388,8 +395,10 @@ namespace avin::learning
                 map = torch::max_pool2d(abstraction_[i - 1](map), 2);
                 goalMap = torch::max_pool2d(goalMap, 2);
             }
-            auto levelMap = detail::centreCrop(map, s);
-            auto levelGoal = detail::centreCrop(goalMap, s);
+            // The block and its footprint context (r cells on each side; 0 without).
+            const std::int64_t r = contextMargin_[i], wide = s + 2 * r;
+            auto levelMap = detail::centreCrop(map, wide);
+            auto levelGoal = detail::centreCrop(goalMap, wide);
             torch::Tensor hidden = torch::cat({levelMap, levelGoal}, 1);
             for (auto &layer : hidden_[i])
                 hidden = layer(hidden);
@@ -401,15 +410,17 @@ namespace avin::learning
                 const std::int64_t W = hidden.size(1), Wp = pooled.size(1);
                 if (trace)
                     record("reward.hidden_own" + n, hidden);
+                const std::int64_t at = m + r;  // the block [m, s-m) of the wide map
                 hidden = torch::conv2d(hidden, fuse->weight.narrow(1, 0, W), fuse->bias) +
-                         torch::constant_pad_nd(torch::conv2d(pooled, fuse->weight.narrow(1, W, Wp)), {m, m, m, m});
+                         torch::constant_pad_nd(torch::conv2d(pooled, fuse->weight.narrow(1, W, Wp)), {at, at, at, at});
             }
-            auto raw = reward_[i](hidden);  // [B, F O, s, s], channel f O + o
-            auto reward = footprintTransform(l, raw);
+            auto raw = reward_[i](hidden);  // [B, F O, wide, wide], channel f O + o
+            auto reward = footprintTransform(l, raw, r);
             rewards.push_back(reward.view({B, F, O, s, s}));
             if (l < L)
             {
-                pooled = torch::max_pool2d(down_[i](hidden), 2);
+                auto block = r > 0 ? hidden.narrow(2, r, s).narrow(3, r, s) : hidden;
+                pooled = torch::max_pool2d(down_[i](block), 2);
                 if (trace)
                     record("reward.abstracted" + n, torch::constant_pad_nd(pooled, {m, m, m, m}));
             }

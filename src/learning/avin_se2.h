@@ -19,7 +19,10 @@
 // headings it stands for: Level-2 o at (2o + 0.5) * 22.5 deg, Level-3 p at (4p + 1.5) * 22.5 deg.
 //
 // Footprint transform (fixed, not learned): reward(f, o, x, y) = sum over the cells under the
-// wheels of the pose (x, y, o) of reward(f, o, cell), zero outside the level map. The cells are
+// wheels of the pose (x, y, o) of reward(f, o, cell). With NetworkConfig::footprintContext (the
+// default) the reward module runs on the level's block widened by the footprint's reach, so
+// those cells are real map cells also for the poses at the block's edge; without it (models
+// written before), cells outside the block read as zero. The cells are
 // the lattice's collision model evaluated at the level's resolution (levelFootprintCells): every
 // cell that shares an area with a wheel contact box, each counted once. At Level-1 they are
 // exactly SE2LatticeGeometry::poseCells (the same call with the same arguments). At coarser
@@ -143,8 +146,16 @@ namespace avin::learning
                           ForwardTrace *trace) override;
 
         /// The footprint transform of level @p level (1-based) on raw rewards [B, F_l * O_l, H, W]
-        /// (any H, W; zero outside) -> [B, F_l * O_l, H, W].
-        torch::Tensor footprintTransform(int level, const torch::Tensor &rawReward) const;
+        /// (any H, W; zero outside) -> [B, F_l * O_l, H - 2 margin, W - 2 margin]: with
+        /// @p margin > 0 (at most the level's footprint reach) the outer @p margin cells are
+        /// context only, read by the wheels of the inner poses.
+        torch::Tensor footprintTransform(int level, const torch::Tensor &rawReward, std::int64_t margin = 0) const;
+        /// Cells of footprint context the reward module of level @p level (1-based) sees around
+        /// the s x s block on each side (NetworkConfig::footprintContext; 0 when off).
+        int contextMargin(int level) const
+        {
+            return contextMargin_.at(static_cast<std::size_t>(level - 1));
+        }
         /// The wheel cells of level @p level (1-based) per orientation.
         const std::vector<std::vector<grid::CellOffset>> &footprintCells(int level) const
         {
@@ -179,6 +190,7 @@ namespace avin::learning
         std::vector<std::vector<std::vector<grid::CellOffset>>> footprintCells_;
         std::vector<torch::Tensor> footprintKernel_;  ///< per level [F_l O_l, 1, k, k]
         std::vector<int> footprintRadius_;            ///< per level (k - 1) / 2
+        std::vector<int> contextMargin_;              ///< per level, see contextMargin()
         torch::Tensor neighbourIndex_;                ///< [O_1, 10] into Level-1's [O_1 s s]
         OrientedLevelPadding padding_;
     };

@@ -330,6 +330,7 @@ namespace avin::learning
             d["orientations"] = std::to_string(numOrientations);
             d["footprint"] = footprint;
             d["resolution"] = formatDouble(resolution);
+            d["footprint_context"] = footprintContext ? "true" : "false";
         }
         return d;
     }
@@ -356,6 +357,8 @@ namespace avin::learning
         const bool avin = arch == Arch::AVIN2D || arch == Arch::AVINSE2;
         if (!avin)
             config.policyInput = PolicyInput::NeighbourValues;  // descriptions from before policy_input
+        if (arch == Arch::AVINSE2)
+            config.footprintContext = false;  // descriptions from before footprint_context
         for (const auto &[key, value] : description)
         {
             if (key == "arch" || key == "map_size" || key == "levels")
@@ -389,6 +392,8 @@ namespace avin::learning
                 config.footprint = value;
             else if (key == "resolution" && arch == Arch::AVINSE2)
                 config.resolution = parseDouble(key, value);
+            else if (key == "footprint_context" && arch == Arch::AVINSE2)
+                config.footprintContext = parseBool(key, value);
             else
                 fail(key, "unknown key for " + archName(arch));
         }

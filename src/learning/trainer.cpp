@@ -66,6 +66,34 @@ namespace avin::learning
                    number("%.6f", m->pathDifference);
         }
 
+        /** Copies the weights of the model file @p path into @p impl's network: same architecture,
+         *  the same parameter names and shapes (InputError naming the file otherwise). */
+        void initialiseFrom(const std::string &path, Model::Impl &impl)
+        {
+            const Model source = Model::load(path);
+            if (source.config().arch != impl.config.arch)
+                throw InputError(path, "architecture",
+                                 "is " + archName(source.config().arch) + ", the run trains " + archName(impl.config.arch));
+            const auto from = source.impl()->net->named_parameters();
+            auto to = impl.net->named_parameters();
+            if (from.size() != to.size())
+                throw InputError(path, "parameters",
+                                 "has " + std::to_string(from.size()) + " parameter tensors, the network " + std::to_string(to.size()));
+            torch::NoGradGuard noGrad;
+            for (const auto &p : from)
+            {
+                auto *target = to.find(p.key());
+                if (!target)
+                    throw InputError(path, "parameters", "'" + p.key() + "' is not a parameter of the network");
+                if (target->sizes() != p.value().sizes())
+                    throw InputError(path, "parameters",
+                                     "'" + p.key() + "' is " + detail::shapeText(p.value()) + ", the network's " +
+                                         detail::shapeText(*target));
+                target->copy_(p.value());
+            }
+            std::fprintf(stderr, "initialised from %s\n", path.c_str());
+        }
+
         /** One line of the training history (<out>.history.csv): the epoch's training figures, and
          *  the validation's when it ran (empty fields otherwise). */
         std::string historyRow(int epoch, double cpu, double wall, double lr, double loss, double acc,
@@ -251,6 +279,8 @@ namespace avin::learning
                 history = h.toStringRef();
             std::fprintf(stderr, "resuming %s at epoch %d (%.0f s CPU so far)\n", ckpt.c_str(), startEpoch, cpuBefore);
         }
+        else if (!o.initWeights.empty())
+            initialiseFrom(o.initWeights, *impl);
 
         const double cpuStart = processCpuSeconds();
         const auto wallStart = std::chrono::steady_clock::now();
@@ -304,6 +334,8 @@ namespace avin::learning
             card["dataset"]["train_tasks"] = tasks.size();
             card["dataset"]["description"] = o.dataDescription;
             card["training"]["seed"] = o.seed;
+            if (!o.initWeights.empty())
+                card["training"]["initial_weights"] = o.initWeights;
             card["training"]["optimizer"] = "RMSprop(lr, alpha 0.99, eps 1e-6)";
             card["training"]["batch"] = o.batchSize;
             card["training"]["learning_rate"] = o.learningRate;

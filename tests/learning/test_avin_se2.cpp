@@ -180,9 +180,19 @@ TEST(AvinSe2Config, DescriptionRoundTrip)
     c.resolution = 0.1 + 0.2;
     EXPECT_EQ(NetworkConfig::fromDescription(c.describe()).resolution, c.resolution);
 
-    // Missing keys take the SE(2) defaults; bad values are rejected.
-    EXPECT_EQ(NetworkConfig::fromDescription({{"arch", "AVINSE2"}, {"map_size", "32"}}),
-              NetworkConfig::defaults(Arch::AVINSE2, 32));
+    // Missing keys take the SE(2) defaults, except footprint_context: a description without it
+    // was written before the key existed (no context); bad values are rejected.
+    auto before = NetworkConfig::defaults(Arch::AVINSE2, 32);
+    EXPECT_TRUE(before.footprintContext);
+    EXPECT_EQ(before.describe().at("footprint_context"), "true");
+    before.footprintContext = false;
+    EXPECT_EQ(NetworkConfig::fromDescription({{"arch", "AVINSE2"}, {"map_size", "32"}}), before);
+    EXPECT_TRUE(NetworkConfig::fromDescription({{"arch", "AVINSE2"}, {"map_size", "32"}, {"footprint_context", "true"}})
+                    .footprintContext);
+    EXPECT_THROW(NetworkConfig::fromDescription({{"arch", "AVINSE2"}, {"map_size", "32"}, {"footprint_context", "yes"}}),
+                 avin::InputError);
+    EXPECT_THROW(NetworkConfig::fromDescription({{"arch", "AVIN2D"}, {"map_size", "32"}, {"footprint_context", "true"}}),
+                 avin::InputError);
     auto bad = d;
     bad["resolution"] = "0.2x";
     EXPECT_THROW(NetworkConfig::fromDescription(bad), avin::InputError);
@@ -215,6 +225,8 @@ TEST(AvinSe2Shapes, EveryStageAt32And64)
         ForwardTrace trace = net->trace(batch.occupancy, batch.goal, batch.heading);
         const std::int64_t s = S / 4, P = s + 2, L = 3;
         const std::int64_t widths[] = {60, 120, 150};
+        // Footprint context: Level-1's reach (3 cells), Level-2's (1), none at the top level.
+        const std::int64_t margins[] = {3, 1, 0};
         std::int64_t images = 0;
         for (int l = 1; l <= L; ++l)
         {
@@ -224,15 +236,17 @@ TEST(AvinSe2Shapes, EveryStageAt32And64)
             const std::int64_t C = l == 1 ? 1 : F;
             const std::int64_t side = S >> (l - 1);
             images += O;
+            const std::int64_t wide = s + 2 * margins[l - 1];
+            EXPECT_EQ(se2(net).contextMargin(l), margins[l - 1]);
             EXPECT_EQ(shape(trace.at("abstraction.map" + n)), (Shape{B, C, side, side}));
-            EXPECT_EQ(shape(trace.at("abstraction.occ" + n)), (Shape{B, C, s, s}));
-            EXPECT_EQ(shape(trace.at("abstraction.goal" + n)), (Shape{B, 1, s, s}));
-            EXPECT_EQ(shape(trace.at("reward.hidden" + n)), (Shape{B, widths[l - 1], s, s}));
+            EXPECT_EQ(shape(trace.at("abstraction.occ" + n)), (Shape{B, C, wide, wide}));
+            EXPECT_EQ(shape(trace.at("abstraction.goal" + n)), (Shape{B, 1, wide, wide}));
+            EXPECT_EQ(shape(trace.at("reward.hidden" + n)), (Shape{B, widths[l - 1], wide, wide}));
             if (l >= 2)
-                EXPECT_EQ(shape(trace.at("reward.hidden_own" + n)), (Shape{B, widths[l - 1], s, s}));
+                EXPECT_EQ(shape(trace.at("reward.hidden_own" + n)), (Shape{B, widths[l - 1], wide, wide}));
             if (l < L)
                 EXPECT_EQ(shape(trace.at("reward.abstracted" + n)), (Shape{B, widths[l - 1], s, s}));
-            EXPECT_EQ(shape(trace.at("reward.raw" + n)), (Shape{B, F * O, s, s}));
+            EXPECT_EQ(shape(trace.at("reward.raw" + n)), (Shape{B, F * O, wide, wide}));
             EXPECT_EQ(shape(trace.at("reward" + n)), (Shape{B, F, O, s, s}));
             EXPECT_EQ(shape(trace.at("reward.rolled" + n)), (Shape{B * O, 3 * F, P, P}));
             EXPECT_EQ(shape(trace.at("value" + n)), (Shape{B, O, s, s}));
@@ -510,6 +524,67 @@ TEST(AvinSe2Footprint, TransformIsFixedAndPerOrientation)
     for (const auto &p : net->named_parameters())
         EXPECT_EQ(p.key().find("footprint"), std::string::npos) << p.key();
     EXPECT_TRUE(net->named_buffers().is_empty());
+}
+
+TEST(AvinSe2Footprint, ContextMarginOnlyDropsTheOuterRing)
+{
+    auto net = makeNetwork(NetworkConfig::defaults(Arch::AVINSE2, 32));
+    torch::manual_seed(4);
+    auto raw = torch::rand({2, 16, 14, 14});
+    const auto inner = se2(net).footprintTransform(1, raw, 3);
+    ASSERT_EQ(shape(inner), (Shape{2, 16, 8, 8}));
+    EXPECT_TRUE(torch::allclose(inner, se2(net).footprintTransform(1, raw).narrow(2, 3, 8).narrow(3, 3, 8)));
+    EXPECT_THROW(se2(net).footprintTransform(1, raw, 4), avin::InputError);   // beyond Level-1's reach (3)
+    EXPECT_THROW(se2(net).footprintTransform(2, torch::rand({1, 40, 10, 10}), 2), avin::InputError);  // Level-2's is 1
+    EXPECT_THROW(se2(net).footprintTransform(1, raw, -1), avin::InputError);
+}
+
+TEST(AvinSe2Footprint, ContextLetsEdgePosesSeeObstaclesUnderTheirWheelsBeyondTheBlock)
+{
+    torch::NoGradGuard noGrad;
+    // Level-1's block is window cells [12, 20) (S = 32, s = 8). The pose at the block's east edge,
+    // window (19, 16), heading 2 (45 deg): a wheel at (+3, 0) stands on window cell (22, 16),
+    // 3 cells beyond the block. An obstacle there must make that pose's Level-1 reward
+    // different - with footprint context; without it, Level-1 cannot see outside its block.
+    const avin::search::SE2LatticeGeometry geometry(avin::grid::Footprint::centauro(), 0.2, 16);
+    const int h = 2, px = 19, py = 16;
+    CellOffset outside{0, 0};
+    for (const auto &c : geometry.poseCells(h))
+        if (px + c.dx >= 20)
+            outside = c;
+    ASSERT_GE(px + outside.dx, 20) << "no wheel of heading " << h << " reaches beyond the block";
+    for (bool context : {true, false})
+    {
+        SCOPED_TRACE(context ? "with context" : "without context");
+        auto config = NetworkConfig::defaults(Arch::AVINSE2, 32);
+        config.footprintContext = context;
+        torch::manual_seed(6);
+        auto net = makeNetwork(config);
+        auto occupancy = torch::zeros({2, 1, 32, 32});
+        occupancy[1][0][py + outside.dy][px + outside.dx] = 1.0f;  // sample 1: the obstacle
+        auto goal = torch::zeros({2, 1, 32, 32});
+        goal.select(2, 5).select(2, 7).fill_(3.0f);
+        const auto heading = torch::tensor({0, 0}, torch::kLong);
+        const auto trace = net->trace(occupancy, goal, heading);
+        const auto reward = trace.at("reward1");  // [B, 1, 16, 8, 8]
+        const int bx = px - 12, by = py - 12;     // the pose in block coordinates
+        const float free = reward[0][0][h][by][bx].item<float>(), blocked = reward[1][0][h][by][bx].item<float>();
+        if (!context)
+        {
+            EXPECT_TRUE(torch::equal(reward[0], reward[1])) << "Level-1 saw a cell outside its block";
+            continue;
+        }
+        EXPECT_GT(std::abs(blocked - free), 1e-4f);
+        // And the reward of that pose is the sum of the raw rewards of its real wheel cells.
+        const auto raw = trace.at("reward.raw1");  // [B, 16, 14, 14], window cell (x, y) at (x - 9, y - 9)
+        for (int b = 0; b < 2; ++b)
+        {
+            float sum = 0.0f;
+            for (const auto &c : geometry.poseCells(h))
+                sum += raw[b][h][py + c.dy - 9][px + c.dx - 9].item<float>();
+            EXPECT_NEAR(reward[b][0][h][by][bx].item<float>(), sum, 1e-4) << "sample " << b;
+        }
+    }
 }
 
 // --------------------------------------------------------------------------- gradients --

@@ -5,12 +5,16 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
 
 #include "avin/data/dataset.h"
 #include "avin/grid/error.h"
 #include "avin/learning/evaluator.h"
 #include "avin/learning/model.h"
 #include "avin/learning/trainer.h"
+#include "model_impl.h"
 
 using namespace avin;
 using namespace avin::learning;
@@ -104,4 +108,67 @@ TEST(TrainingSE2, DatasetsThatDoNotFitTheNetworkAreRefused)
     otherCells.resolution = 0.1;
     EXPECT_NE(message([&] { checkDatasetFitsNetwork(se2, otherCells, "se2.avds"); }).find("resolution"), std::string::npos);
     EXPECT_THROW(evaluate(Model::create(avin2d, 1), se2, EvalOptions{}), InputError);
+}
+
+TEST(TrainingSE2, InitialWeightsStartTheRunAndForeignOnesAreRefused)
+{
+    // A model without footprint context fine-tuned with it: the parameters are the same tensors.
+    auto before = NetworkConfig::defaults(NetworkConfig::Arch::AVINSE2, 16);
+    before.footprintContext = false;
+    const auto source = (se2Dir() / "init_source.pt").string();
+    Model::create(before, 5).save(source);
+
+    TrainOptions o;
+    o.trainSet = se2Data();
+    o.validationSet = se2Data();
+    o.output = (se2Dir() / "avinse2_init.pt").string();
+    o.resume = false;
+    o.network = NetworkConfig::defaults(NetworkConfig::Arch::AVINSE2, 16);
+    o.epochs = 1;
+    o.batchSize = 8;
+    o.threads = 1;
+    o.progress = false;
+    o.learningRate = 1e-12;  // one epoch that moves nothing measurably
+    o.initWeights = source;
+    train(o);
+    const Model trained = Model::load(o.output, &o.network);
+    const Model original = Model::load(source);
+    const Model fresh = Model::create(o.network, o.seed);
+    auto a = trained.impl()->net->named_parameters(), b = original.impl()->net->named_parameters(),
+         c = fresh.impl()->net->named_parameters();
+    bool differsFromFresh = false;
+    for (const auto &p : b)
+    {
+        EXPECT_TRUE(torch::allclose(a[p.key()], p.value(), 1e-5, 1e-6)) << p.key();
+        differsFromFresh = differsFromFresh || !torch::allclose(c[p.key()], p.value());
+    }
+    EXPECT_TRUE(differsFromFresh) << "the check cannot tell an initialised run from a fresh one";
+    std::ifstream cardFile(o.output + ".json");
+    const auto card = nlohmann::json::parse(cardFile);
+    EXPECT_EQ(card.at("training").at("initial_weights"), source);
+    EXPECT_EQ(card.at("architecture").at("footprint_context"), "true");
+
+    auto refused = [&](const std::string &file, const std::string &needle) {
+        TrainOptions bad = o;
+        bad.initWeights = file;
+        try
+        {
+            train(bad);
+            ADD_FAILURE() << "accepted " << file;
+        }
+        catch (const InputError &e)
+        {
+            EXPECT_NE(std::string(e.what()).find(file), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+        }
+    };
+    const auto twoD = (se2Dir() / "init_2d.pt").string();
+    Model::create(NetworkConfig::defaults(NetworkConfig::Arch::AVIN2D, 16), 1).save(twoD);
+    refused(twoD, "architecture");
+    auto wider = NetworkConfig::defaults(NetworkConfig::Arch::AVINSE2, 16);
+    wider.levelFeatures = {1, 3, 10};
+    const auto other = (se2Dir() / "init_other.pt").string();
+    Model::create(wider, 1).save(other);
+    refused(other, "q_reward2");
+    refused((se2Dir() / "no_such_model.pt").string(), "no_such_model");
 }

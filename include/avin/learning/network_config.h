@@ -80,6 +80,14 @@ namespace avin::learning
         /// footprint kernels.
         std::string footprint = "centauro";
         double resolution = 0.2;
+        /// AVIN-SE2 only: the reward module of each level sees the footprint's reach of extra map
+        /// cells around the level's s x s block (where the level's map extends that far: not at
+        /// the top level), so the footprint transform of every pose of the block sums the
+        /// rewards of the real cells under its wheels. Off: the block alone, cells beyond it
+        /// reading as zero reward - a Level-1 neighbour of the start could not see an obstacle
+        /// under a wheel 4 cells away. On in defaults(); model descriptions without the key
+        /// ("footprint_context") were written before it existed and read as off.
+        bool footprintContext = true;
 
         /// The paper's defaults for @p arch at window size @p mapSize. @p levels = 0 picks the
         /// paper's level count (VIN 1; HVIN and AVIN 3, or 4 from S = 128 on). K: VIN 1.25 S
@@ -112,14 +120,15 @@ namespace avin::learning
         /// levels, features, q_channels, actions, and for HVIN refine_iterations, for AVIN
         /// level_features ("1,2,6") and shared_transition ("true"/"false"), for VIN and HVIN
         /// policy_input ("start_q" / "neighbour_values"), for AVIN-SE2 also
-        /// orientations ("16"), footprint ("centauro") and resolution ("0.2", shortest
-        /// round-trip decimal).
+        /// orientations ("16"), footprint ("centauro"), resolution ("0.2", shortest
+        /// round-trip decimal) and footprint_context ("true"/"false").
         std::map<std::string, std::string> describe() const;
 
         /// Inverse of describe(): unknown keys, malformed numbers and invalid configs throw
         /// avin::InputError; missing keys take defaults(arch, map_size, levels), except a VIN or
         /// HVIN description without policy_input: it was written before the key existed, when
-        /// those policies read the neighbour values, so it reads as neighbour_values.
+        /// those policies read the neighbour values, so it reads as neighbour_values; likewise an
+        /// AVIN-SE2 description without footprint_context reads as false.
         static NetworkConfig fromDescription(const std::map<std::string, std::string> &description);
 
         bool operator==(const NetworkConfig &other) const;

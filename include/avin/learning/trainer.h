@@ -36,6 +36,11 @@ namespace avin::learning
         std::string device{"cpu"};  ///< cpu | cuda
         bool progress{true};        ///< a progress line on stderr
         std::string dataDescription;  ///< free text for the model card (dataset kind, seed)
+        /// A model file whose weights start the run instead of a fresh initialisation (fine-tuning):
+        /// same architecture, and every parameter of the same name and shape (a config that only
+        /// changes fixed parts, e.g. AVIN-SE2's footprint_context, qualifies). Used only when the
+        /// run does not resume from a checkpoint; recorded in the model card.
+        std::string initWeights;
     };
 
     struct TrainSummary
