@@ -49,12 +49,15 @@ def conv(cin, cout, kernel, bias=True):
 
 class AvinSe2(nn.Module):
     def __init__(self, S=32, levels=3, feats=(1, 5, 10), orients=(16, 8, 4), K=15, A=10, width=150,
-                 radii=(3, 1, 1)):
+                 radii=(3, 1, 1), context=True):
         super().__init__()
         self.L, self.K, self.A = levels, K, A
         self.s = s = S >> (levels - 1)
         self.m = m = s // 4
         self.feats, self.orients, self.radii = feats, orients, radii
+        # Footprint context (C++ footprint_context): each level's reward module runs on its block
+        # widened by the footprint's reach, as far as the level's map extends.
+        self.margins = [min(radii[l], ((S >> l) - s) // 2) if context else 0 for l in range(levels)]
         hidden_layers = {1: [(10, 5), (30, 3), (60, 3)], 2: [(90, 5), (120, 3)], 3: [(width, 3)]}
         map_channels = lambda l: 1 if l == 1 else feats[l - 1]
         prev = 0
@@ -134,9 +137,10 @@ class AvinSe2(nn.Module):
                       [((h - 1) % O1) * cells + c * s + c, ((h + 1) % O1) * cells + c * s + c])
         self.register_buffer("neighbours", torch.tensor(nb, dtype=torch.long))
 
-    def crop(self, t):
-        lo = t.size(2) // 2 - self.s // 2
-        return t[:, :, lo:lo + self.s, lo:lo + self.s]
+    def crop(self, t, margin=0):
+        side = self.s + 2 * margin
+        lo = t.size(2) // 2 - side // 2
+        return t[:, :, lo:lo + side, lo:lo + side]
 
     def roll_rewards(self, rewards):
         s, P, cells, out = self.s, self.s + 2, self.s * self.s, []
@@ -177,7 +181,8 @@ class AvinSe2(nn.Module):
             if l >= 2:
                 mp = F.max_pool2d(getattr(self, f"abstraction{l}")(mp), 2)
                 gm = F.max_pool2d(gm, 2)
-            hidden = torch.cat([self.crop(mp), self.crop(gm)], 1)
+            c = self.margins[l - 1]
+            hidden = torch.cat([self.crop(mp, c), self.crop(gm, c)], 1)
             k = 0
             while hasattr(self, f"hidden{l}_{k}"):
                 hidden = getattr(self, f"hidden{l}_{k}")(hidden)
@@ -186,13 +191,13 @@ class AvinSe2(nn.Module):
                 fuse = getattr(self, f"fuse{l}")
                 W, Wp = hidden.size(1), pooled.size(1)
                 hidden = (F.conv2d(hidden, fuse.weight[:, :W], fuse.bias) +
-                          F.pad(F.conv2d(pooled, fuse.weight[:, W:W + Wp]), (m, m, m, m)))
+                          F.pad(F.conv2d(pooled, fuse.weight[:, W:W + Wp]), (m + c,) * 4))
             raw = getattr(self, f"reward{l}")(hidden)
             kern = getattr(self, f"footprint{l}")
             r = self.radii[l - 1]
-            rewards.append(F.conv2d(raw, kern, padding=r, groups=kern.size(0)).view(B, Fl, O, s, s))
+            rewards.append(F.conv2d(raw, kern, padding=r - c, groups=kern.size(0)).view(B, Fl, O, s, s))
             if l < self.L:
-                pooled = F.max_pool2d(getattr(self, f"down{l}")(hidden), 2)
+                pooled = F.max_pool2d(getattr(self, f"down{l}")(hidden[:, :, c:c + s, c:c + s]), 2)
         rolled_rewards = self.roll_rewards(rewards)
         qr = []
         for l in range(self.L):
@@ -245,8 +250,11 @@ def golden(directory):
         kernels.append(take(rows * side * side, torch.float32).view(rows, 1, side, side)); off += 4 * rows * side * side
     if off != len(raw):
         sys.exit(f"{base}.bin: {len(raw) - off} trailing bytes (not a bench_learning golden file?)")
-    net = AvinSe2(S=S, levels=L, radii=tuple(k.size(2) // 2 for k in kernels))
-    state = {k[len("network."):]: v for k, v in torch.jit.load(base + ".pt").state_dict().items()}
+    module = torch.jit.load(base + ".pt")
+    arch = dict(kv.split("=", 1) for kv in module.architecture.split())
+    net = AvinSe2(S=S, levels=L, radii=tuple(k.size(2) // 2 for k in kernels),
+                  context=arch.get("footprint_context", "false") == "true")
+    state = {k[len("network."):]: v for k, v in module.state_dict().items()}
     missing, unexpected = net.load_state_dict(state, strict=False)
     params = {n for n, _ in net.named_parameters()}
     if unexpected or params & set(missing):
