@@ -18,7 +18,8 @@ import sys
 
 COLUMNS = ["model", "environment", "task", "start_x", "start_y", "start_h", "goal_x", "goal_y", "goal_h",
            "expert_actions", "optimal_cost", "expert_first_action", "network_first_action", "outcome",
-           "steps", "cost"]
+           "steps", "cost", "collision"]
+COLUMNS_BEFORE_COLLISION = COLUMNS[:-1]  # files written before the collision column
 OUTCOMES = {"success", "collision", "step_limit", "oscillation"}
 BANDS = [(0.0, 0.05, "< 5 %"), (0.05, 0.2, "5-20 %"), (0.2, 0.5, "20-50 %"), (0.5, math.inf, ">= 50 %")]
 
@@ -37,14 +38,15 @@ def read_tasks(path):
     except UnicodeDecodeError:
         raise InputError("%s: not a tasks CSV of avin eval --tasks-csv (not text)" % path)
     lines = text.splitlines()
-    if not lines or lines[0].split(",") != COLUMNS:
+    columns = lines[0].split(",") if lines else []
+    if columns not in (COLUMNS, COLUMNS_BEFORE_COLLISION):
         raise InputError("%s: not a tasks CSV of avin eval --tasks-csv (expected header %s)"
                          % (path, ",".join(COLUMNS)))
     rows = []
     for number, fields in enumerate(csv.reader(lines[1:]), start=2):
-        if len(fields) != len(COLUMNS):
-            raise InputError("%s: line %d: %d fields, expected %d" % (path, number, len(fields), len(COLUMNS)))
-        row = dict(zip(COLUMNS, fields))
+        if len(fields) != len(columns):
+            raise InputError("%s: line %d: %d fields, expected %d" % (path, number, len(fields), len(columns)))
+        row = dict(zip(columns, fields))
         try:
             dx = abs(int(row["goal_x"]) - int(row["start_x"]))
             dy = abs(int(row["goal_y"]) - int(row["start_y"]))

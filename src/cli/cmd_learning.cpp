@@ -59,6 +59,10 @@ namespace avin::cli
         cmd->add_option("--init-weights", o->t.initWeights,
                         "start from this model file's weights (same architecture and parameter shapes; ignored "
                         "when resuming a checkpoint)");
+        cmd->add_option("--weight-average", o->t.weightAverageDecay,
+                        "decay d of an exponential moving average of the weights after every step (beyond the "
+                        "paper; e.g. 0.999): validation and the model file use the average; 0 = off")
+            ->capture_default_str();
         cmd->add_option("--card-note", o->t.dataDescription,
                         "free text for the model card: how the data was made, the budget, what was cut vs the paper");
         cmd->callback([o]() {
@@ -135,7 +139,7 @@ namespace avin::cli
             std::ostringstream csv;
             csv.precision(12);  // costs are sums of 1 and sqrt(2): keep them exact enough to compare
             csv << "model,environment,task,start_x,start_y,start_h,goal_x,goal_y,goal_h,expert_actions,optimal_cost,"
-                   "expert_first_action,network_first_action,outcome,steps,cost\n";
+                   "expert_first_action,network_first_action,outcome,steps,cost,collision\n";
             std::printf("%-28s %8s %9s %9s %10s %10s %9s %9s\n", "model", "tasks", "accuracy", "success", "path diff",
                         "(sum form)", "time ms", "RSS MiB");
             for (const auto &path : o->models)
@@ -146,6 +150,9 @@ namespace avin::cli
                             (learning::archName(model.config().arch) + " " + std::to_string(model.config().mapSize)).c_str(),
                             m.tasks, 100 * m.accuracy, 100 * m.success, 100 * m.pathDifference, 100 * m.pathDifferenceSum,
                             m.meanPlanningMs, m.peakRssMiB);
+                std::printf("%-28s failures: %zu collisions (%zu at a blocked pose, %zu of the motion only), %zu step "
+                            "limit, %zu oscillation\n",
+                            "", m.outcomes[1], m.poseCollisions, m.motionCollisions, m.outcomes[2], m.outcomes[3]);
                 nlohmann::json metrics = {{"model", path},
                                          {"arch", learning::archName(model.config().arch)},
                                          {"map_size", model.config().mapSize},
@@ -162,13 +169,16 @@ namespace avin::cli
                                           {{"success", m.outcomes[0]},
                                            {"collision", m.outcomes[1]},
                                            {"step_limit", m.outcomes[2]},
-                                           {"oscillation", m.outcomes[3]}}}};
+                                           {"oscillation", m.outcomes[3]}}},
+                                         {"collisions",
+                                          {{"at_a_blocked_pose", m.poseCollisions}, {"of_the_motion_only", m.motionCollisions}}}};
                 out["models"].push_back(metrics);
                 for (const auto &r : m.perTask)
                     csv << path << ',' << r.environment << ',' << r.task << ',' << r.start.x << ',' << r.start.y << ','
                         << r.start.h << ',' << r.goal.x << ',' << r.goal.y << ',' << r.goal.h << ',' << r.expertActions
                         << ',' << r.optimalCost << ',' << r.expertFirstAction << ',' << r.networkFirstAction << ','
-                        << data::outcomeName(r.outcome) << ',' << r.steps << ',' << r.cost << '\n';
+                        << data::outcomeName(r.outcome) << ',' << r.steps << ',' << r.cost << ','
+                        << learning::collisionName(r.collision) << '\n';
                 if (o->record)
                 {
                     // The card's "test" section: what this evaluation measured, on which data.

@@ -166,6 +166,7 @@ namespace avin::data
                     if (!ok)
                     {
                         res.outcome = RolloutOutcome::Collision;
+                        res.refusedAction = a;
                         continue;
                     }
                     const Pose next = applyAction(cur, a, opt.se2, opt.numHeadings);

@@ -36,6 +36,20 @@ namespace avin::learning
                                                        " m, the network's " + std::to_string(net.resolution) + " m");
     }
 
+    const char *collisionName(EvalTaskRecord::Collision c)
+    {
+        switch (c)
+        {
+            case EvalTaskRecord::Collision::None:
+                return "";
+            case EvalTaskRecord::Collision::Pose:
+                return "pose";
+            case EvalTaskRecord::Collision::Motion:
+                return "motion";
+        }
+        return "?";
+    }
+
     std::vector<data::RolloutTask> rolloutTasks(const data::Dataset &ds, int maxEnvironments)
     {
         std::vector<data::RolloutTask> tasks;
@@ -143,6 +157,16 @@ namespace avin::learning
             m.perTask[i].outcome = results[i].outcome;
             m.perTask[i].steps = results[i].steps;
             m.perTask[i].cost = results[i].cost;
+            if (results[i].outcome == data::RolloutOutcome::Collision)
+            {
+                const data::Pose from = results[i].path.back();
+                const data::Pose to = data::applyAction(from, results[i].refusedAction, se2, ro.numHeadings);
+                const auto &map = *tasks[i].map;
+                const bool blocked = se2 ? !lattices.at(&map)->poseValid(to.x, to.y, to.h)
+                                         : map.occupied(to.x, to.y);  // off the map counts as occupied
+                m.perTask[i].collision = blocked ? EvalTaskRecord::Collision::Pose : EvalTaskRecord::Collision::Motion;
+                ++(blocked ? m.poseCollisions : m.motionCollisions);
+            }
             if (!results[i].success())
                 continue;
             ++ok;

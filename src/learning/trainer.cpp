@@ -46,6 +46,8 @@ namespace avin::learning
             s << "seed=" << o.seed << " batch=" << o.batchSize << " lr=" << o.learningRate << " schedule=" << o.schedule
               << " cycle=" << o.cycleEpochs << '/' << o.cycleGrowth << '/' << o.cycleDecay << '/' << o.minLearningRate
               << " reset=" << o.resetOptimizerOnRestart;
+            if (o.weightAverageDecay > 0)  // runs without averaging keep the fingerprint they had before it
+                s << " average=" << o.weightAverageDecay;
             return s.str();
         }
 
@@ -65,6 +67,71 @@ namespace avin::learning
             return "," + number("%.6f", m->success) + "," + number("%.6f", m->accuracy) + "," +
                    number("%.6f", m->pathDifference);
         }
+
+        /** The exponential moving average of a network's parameters (TrainOptions::weightAverageDecay).
+         *  Inactive (every call a no-op) with decay 0. */
+        class WeightAverage
+        {
+        public:
+            explicit WeightAverage(double decay) : decay_(decay) {}
+            bool active() const
+            {
+                return !average_.empty();
+            }
+            void start(torch::nn::Module &net)
+            {
+                if (decay_ <= 0)
+                    return;
+                torch::NoGradGuard noGrad;
+                for (const auto &p : net.parameters())
+                    average_.push_back(p.detach().clone());
+            }
+            void update(torch::nn::Module &net)
+            {
+                if (!active())
+                    return;
+                torch::NoGradGuard noGrad;
+                const auto params = net.parameters();
+                for (std::size_t i = 0; i < params.size(); ++i)
+                    average_[i].mul_(decay_).add_(params[i].detach(), 1.0 - decay_);
+            }
+            /// Exchanges the network's weights with the average (twice restores them).
+            void swap(torch::nn::Module &net)
+            {
+                if (!active())
+                    return;
+                torch::NoGradGuard noGrad;
+                auto params = net.parameters();
+                for (std::size_t i = 0; i < params.size(); ++i)
+                {
+                    auto raw = params[i].detach().clone();
+                    params[i].copy_(average_[i]);
+                    average_[i].copy_(raw);
+                }
+            }
+            void save(torch::serialize::OutputArchive &a) const
+            {
+                for (std::size_t i = 0; i < average_.size(); ++i)
+                    a.write(std::to_string(i), average_[i]);
+            }
+            /// Reads what save() wrote for @p net's parameters (InputError naming @p source otherwise).
+            void load(torch::serialize::InputArchive &a, torch::nn::Module &net, const std::string &source)
+            {
+                average_.clear();
+                for (const auto &p : net.parameters())
+                {
+                    torch::Tensor t;
+                    const std::string key = std::to_string(average_.size());
+                    if (!a.try_read(key, t) || t.sizes() != p.sizes())
+                        throw InputError(source, "weight_average", "tensor " + key + " is missing or has the wrong shape");
+                    average_.push_back(t.to(p.device(), p.scalar_type()));
+                }
+            }
+
+        private:
+            double decay_;
+            std::vector<torch::Tensor> average_;
+        };
 
         /** Copies the weights of the model file @p path into @p impl's network: same architecture,
          *  the same parameter names and shapes (InputError naming the file otherwise). */
@@ -166,6 +233,8 @@ namespace avin::learning
             throw InputError("--val-envs", "", "must be >= 0 (0 = all), got " + std::to_string(o.validationEnvironments));
         if (!(o.checkpointMinutes >= 0) || !std::isfinite(o.checkpointMinutes))
             throw InputError("--checkpoint-min", "", "must be >= 0 (0 = after every epoch)");
+        if (!(o.weightAverageDecay >= 0.0 && o.weightAverageDecay < 1.0))
+            throw InputError("--weight-average", "", "must be in [0, 1) (0 = off), got " + std::to_string(o.weightAverageDecay));
         if (o.threads < 1 || o.threads > 1024)
             throw InputError("--threads", "", "must be in 1..1024, got " + std::to_string(o.threads));
         if (o.output.empty())
@@ -236,6 +305,7 @@ namespace avin::learning
         int startEpoch = 0;
         double cpuBefore = 0, wallBefore = 0;
         const std::string fp = fingerprint(o);
+        WeightAverage averages(o.weightAverageDecay);
         if (o.resume && std::filesystem::exists(ckpt))
         {
             torch::serialize::InputArchive a;
@@ -277,10 +347,19 @@ namespace avin::learning
             c10::IValue h;
             if (a.try_read("history", h) && h.isString())
                 history = h.toStringRef();
+            if (o.weightAverageDecay > 0)
+            {
+                torch::serialize::InputArchive avg;
+                if (!a.try_read("weight_average", avg))
+                    throw InputError(ckpt, "weight_average", "missing (the fingerprint says the run averages weights)");
+                averages.load(avg, *impl->net, ckpt);
+            }
             std::fprintf(stderr, "resuming %s at epoch %d (%.0f s CPU so far)\n", ckpt.c_str(), startEpoch, cpuBefore);
         }
         else if (!o.initWeights.empty())
             initialiseFrom(o.initWeights, *impl);
+        if (o.weightAverageDecay > 0 && !averages.active())
+            averages.start(*impl->net);
 
         const double cpuStart = processCpuSeconds();
         const auto wallStart = std::chrono::steady_clock::now();
@@ -304,6 +383,12 @@ namespace avin::learning
             a.write("best_accuracy", c10::IValue(sum.bestAccuracy));
             a.write("best_epoch", c10::IValue(static_cast<double>(sum.bestEpoch)));
             a.write("history", c10::IValue(history));
+            if (averages.active())
+            {
+                torch::serialize::OutputArchive avg;
+                averages.save(avg);
+                a.write("weight_average", avg);
+            }
             std::ostringstream bytes;
             a.save_to(bytes);
             writeFileAtomic(ckpt, bytes.str());
@@ -336,6 +421,8 @@ namespace avin::learning
             card["training"]["seed"] = o.seed;
             if (!o.initWeights.empty())
                 card["training"]["initial_weights"] = o.initWeights;
+            if (o.weightAverageDecay > 0)
+                card["training"]["weight_average_decay"] = o.weightAverageDecay;
             card["training"]["optimizer"] = "RMSprop(lr, alpha 0.99, eps 1e-6)";
             card["training"]["batch"] = o.batchSize;
             card["training"]["learning_rate"] = o.learningRate;
@@ -368,15 +455,25 @@ namespace avin::learning
             writeFileAtomic(o.output + ".json", card.dump(2) + "\n");
         };
 
+        // Validation and the model file see the averaged weights when averaging (swapped in and out).
         auto validate = [&]() -> EvalMetrics {
             impl->net->eval();
             EvalOptions eo;
             eo.timedTasks = 0;
             eo.maxEnvironments = o.validationEnvironments;
             eo.threads = o.threads;
+            averages.swap(*impl->net);
             const auto m = evaluate(model, valSet, eo);
+            averages.swap(*impl->net);
             impl->net->train();
             return m;
+        };
+        auto saveModel = [&]() {
+            impl->net->eval();
+            averages.swap(*impl->net);
+            model.save(o.output);
+            averages.swap(*impl->net);
+            impl->net->train();
         };
 
         while (epoch < o.epochs)
@@ -435,6 +532,7 @@ namespace avin::learning
                     logits, y, torch::nn::functional::CrossEntropyFuncOptions().weight(classWeights));
                 loss.backward();
                 optimizer->step();
+                averages.update(*impl->net);
                 lossSum += loss.item<double>() * B;
                 correct += (logits.argmax(1) == y).sum().item<double>();
                 seen += static_cast<std::size_t>(B);
@@ -466,16 +564,14 @@ namespace avin::learning
                     sum.bestSuccess = m.success;
                     sum.bestAccuracy = m.accuracy;
                     sum.bestEpoch = epoch;
-                    impl->net->eval();
-                    model.save(o.output);
-                    impl->net->train();
+                    saveModel();
                     writeCard(&m);
                     val += " (best)";
                 }
             }
             else if (o.validationSet.empty())
             {
-                model.save(o.output);
+                saveModel();
                 writeCard(nullptr);
             }
             history += historyRow(epoch, cpuNow(), wallNow(), lr, lastLoss, lastAcc, validateNow ? &m : nullptr) + "\n";
@@ -504,8 +600,7 @@ namespace avin::learning
             const auto lastRow = history.rfind(",,,\n");
             if (lastRow != std::string::npos && lastRow + 4 == history.size())
                 history.replace(lastRow, 4, validationFields(&m) + "\n");
-            impl->net->eval();
-            model.save(o.output);
+            saveModel();
             writeCard(&m);
         }
         // After the fallback validation: a resume knows that model as the best so far.

@@ -142,6 +142,8 @@ TEST(Rollout, CollisionOscillationAndStepLimitEndARollout)
     // East from (1,2) runs into the obstacle at (2,2).
     auto r = rollout({{&map, Pose{1, 2, 0}, Pose{4, 4, 0}, 10, 4}}, constant(0), o);
     EXPECT_EQ(r[0].outcome, RolloutOutcome::Collision);
+    EXPECT_EQ(r[0].refusedAction, 0);              // the refused action, from the last pose reached
+    EXPECT_EQ(r[0].path.back(), (Pose{1, 2, 0}));
     // Leaving the map is a collision too.
     r = rollout({{&map, Pose{4, 0, 0}, Pose{0, 4, 0}, 10, 4}}, constant(0), o);
     EXPECT_EQ(r[0].outcome, RolloutOutcome::Collision);
@@ -152,6 +154,7 @@ TEST(Rollout, CollisionOscillationAndStepLimitEndARollout)
         "...\n");
     r = rollout({{&corner, Pose{0, 0, 0}, Pose{2, 2, 0}, 10, 3}}, constant(1), o);  // NE from (0,0): (0,1) is '#'
     EXPECT_EQ(r[0].outcome, RolloutOutcome::Collision);
+    EXPECT_EQ(r[0].refusedAction, 1);
     // ... which a corner-cutting world allows (the target cell is free); the target must still be free.
     o.cornerCutting = true;
     r = rollout({{&corner, Pose{0, 0, 0}, Pose{2, 2, 0}, 10, 3}}, constant(1), o);
@@ -171,6 +174,7 @@ TEST(Rollout, CollisionOscillationAndStepLimitEndARollout)
     r = rollout({{&map, Pose{0, 0, 0}, Pose{0, 4, 0}, 4, 4}}, constant(2), o);
     EXPECT_EQ(r[0].outcome, RolloutOutcome::Success);
     EXPECT_EQ(r[0].path.size(), 5u);
+    EXPECT_EQ(r[0].refusedAction, -1);
     // A policy answering an impossible action is an error, not a silent wrong result.
     EXPECT_THROW(rollout({{&map, Pose{0, 0, 0}, Pose{0, 4, 0}, 4, 4}}, constant(9), o), avin::Error);
 }

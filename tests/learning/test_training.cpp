@@ -416,7 +416,7 @@ TEST(Evaluation, MetricsAreConsistentAndRolloutsFollowTheRules)
     }
     // The per-task records add up to the summary metrics, in dataset order.
     ASSERT_EQ(r.perTask.size(), r.tasks);
-    std::size_t correct = 0, outcomeCounts[4] = {0, 0, 0, 0}, i = 0;
+    std::size_t correct = 0, outcomeCounts[4] = {0, 0, 0, 0}, i = 0, poseCollisions = 0;
     for (std::size_t e = 0; e < ds.environments.size(); ++e)
         for (std::size_t t = 0; t < ds.environments[e].tasks.size(); ++t, ++i)
         {
@@ -430,8 +430,12 @@ TEST(Evaluation, MetricsAreConsistentAndRolloutsFollowTheRules)
             ++outcomeCounts[static_cast<int>(rec.outcome)];
             if (rec.outcome == data::RolloutOutcome::Success)
                 EXPECT_LE(rec.steps, 2 * rec.expertActions);
+            EXPECT_EQ(rec.outcome == data::RolloutOutcome::Collision, rec.collision != EvalTaskRecord::Collision::None);
+            poseCollisions += rec.collision == EvalTaskRecord::Collision::Pose;
         }
     EXPECT_NEAR(r.accuracy, static_cast<double>(correct) / r.tasks, 1e-12);
     for (int k = 0; k < 4; ++k)
         EXPECT_EQ(outcomeCounts[k], r.outcomes[k]);
+    EXPECT_EQ(r.poseCollisions, poseCollisions);
+    EXPECT_EQ(r.poseCollisions + r.motionCollisions, r.outcomes[1]);
 }

@@ -172,3 +172,72 @@ TEST(TrainingSE2, InitialWeightsStartTheRunAndForeignOnesAreRefused)
     refused(other, "q_reward2");
     refused((se2Dir() / "no_such_model.pt").string(), "no_such_model");
 }
+
+TEST(TrainingSE2, WeightAverageIsTheMovingAverageOfTheStepsAndOnlyTheModelFileUsesIt)
+{
+    TrainOptions o;
+    o.trainSet = se2Data();
+    o.validationSet = se2Data();
+    o.output = (se2Dir() / "avinse2_average.pt").string();
+    o.resume = false;
+    o.network = NetworkConfig::defaults(NetworkConfig::Arch::AVINSE2, 16);
+    o.epochs = 1;
+    o.batchSize = 32;  // the 18 tasks in one step: average = d w0 + (1 - d) w1
+    o.threads = 1;
+    o.progress = false;
+    o.seed = 3;
+    o.weightAverageDecay = 0.75;
+    train(o);
+    const Model saved = Model::load(o.output);
+    const Model raw = Model::load(o.output + ".ckpt");  // the checkpoint holds the raw weights
+    const Model initial = Model::create(o.network, o.seed);
+    auto a = saved.impl()->net->named_parameters(), w1 = raw.impl()->net->named_parameters(),
+         w0 = initial.impl()->net->named_parameters();
+    bool moved = false;
+    for (const auto &p : w0)
+    {
+        EXPECT_TRUE(torch::allclose(a[p.key()], 0.75 * p.value() + 0.25 * w1[p.key()], 1e-5, 1e-6)) << p.key();
+        moved = moved || !torch::allclose(w1[p.key()], p.value());
+    }
+    EXPECT_TRUE(moved) << "the step changed nothing: the check would pass for any average";
+
+    // Resumed for a second epoch (one more step): the checkpoint's average goes on from the first.
+    TrainOptions more = o;
+    more.resume = true;
+    more.epochs = 2;
+    train(more);
+    const Model raw2 = Model::load(o.output + ".ckpt");
+    torch::serialize::InputArchive ckpt, average;
+    ckpt.load_from(o.output + ".ckpt");
+    ckpt.read("weight_average", average);
+    const auto first = saved.impl()->net->parameters(), second = raw2.impl()->net->parameters();
+    for (std::size_t i = 0; i < first.size(); ++i)
+    {
+        torch::Tensor a2;
+        average.read(std::to_string(i), a2);
+        EXPECT_TRUE(torch::allclose(a2, 0.75 * first[i] + 0.25 * second[i], 1e-5, 1e-6)) << "parameter " << i;
+    }
+    std::ifstream cardFile(o.output + ".json");
+    EXPECT_EQ(nlohmann::json::parse(cardFile).at("training").at("weight_average_decay"), 0.75);
+
+    for (double bad : {1.0, -0.1, std::nan("")})
+    {
+        TrainOptions b = o;
+        b.weightAverageDecay = bad;
+        try
+        {
+            train(b);
+            ADD_FAILURE() << "accepted decay " << bad;
+        }
+        catch (const InputError &e)
+        {
+            EXPECT_NE(std::string(e.what()).find("--weight-average"), std::string::npos) << e.what();
+        }
+    }
+    // A run without averaging cannot resume one with it (and the other way round).
+    TrainOptions plain = o;
+    plain.resume = true;
+    plain.epochs = 2;
+    plain.weightAverageDecay = 0;
+    EXPECT_THROW(train(plain), InputError);
+}

@@ -79,6 +79,7 @@ namespace avin::data
         std::vector<Pose> path;  ///< visited poses, start first
         double cost{0.0};        ///< cells (turns at the lattice turn cost)
         int steps{0};
+        int refusedAction{-1};  ///< Collision: the action whose motion check failed (from path.back())
         bool success() const
         {
             return outcome == RolloutOutcome::Success;

@@ -25,7 +25,19 @@ namespace avin::learning
         data::RolloutOutcome outcome{data::RolloutOutcome::StepLimit};
         int steps{0};
         double cost{0};  ///< the network's path cost (meaningful for successes)
+        /// Collisions only: whether the pose the refused action leads to is itself blocked (under
+        /// the footprint, or off the map) - Pose - or only the motion to it (SE(2): the swept
+        /// footprint; 2D: a corner cut where the world forbids it) - Motion.
+        enum class Collision
+        {
+            None,
+            Pose,
+            Motion
+        };
+        Collision collision{Collision::None};
     };
+    /// "", "pose", "motion".
+    const char *collisionName(EvalTaskRecord::Collision c);
 
     struct EvalMetrics
     {
@@ -39,6 +51,8 @@ namespace avin::learning
         std::size_t timedTasks{0};
         double peakRssMiB{0};
         std::size_t outcomes[4]{0, 0, 0, 0};  ///< per data::RolloutOutcome
+        std::size_t poseCollisions{0};         ///< collisions at a blocked pose (EvalTaskRecord::Collision)
+        std::size_t motionCollisions{0};       ///< collisions of the motion only
         std::vector<EvalTaskRecord> perTask;   ///< in dataset order (environment, task)
     };
 

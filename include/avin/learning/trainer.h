@@ -41,6 +41,11 @@ namespace avin::learning
         /// changes fixed parts, e.g. AVIN-SE2's footprint_context, qualifies). Used only when the
         /// run does not resume from a checkpoint; recorded in the model card.
         std::string initWeights;
+        /// Weight averaging (beyond the paper, 0 = off): after every optimiser step an exponential
+        /// moving average of the weights, avg = d avg + (1 - d) w, starting from the initial weights.
+        /// Validation, the model file and hence the shipped model use the average; training goes
+        /// on from the raw weights. Kept in the checkpoint. d in [0, 1).
+        double weightAverageDecay{0};
     };
 
     struct TrainSummary
