@@ -19,6 +19,12 @@ else
   grep -q "< 5 %  *1  *50.0%  *100.0 %" "$dir/out" || { echo "FAIL: good file: band < 5 %: $(cat "$dir/out")"; fail=1; }
   grep -q ">= 50 %  *1  *50.0%  *0.0 %" "$dir/out" || { echo "FAIL: good file: band >= 50 %: $(cat "$dir/out")"; fail=1; }
 fi
+# The current header (with the collision column) and the one before it both read.
+printf '%s,collision\nm.pt,0,0,16,16,0,19,19,0,3,4.2426406871,1,1,success,3,4.2426406871,\nm.pt,0,1,16,16,0,16,20,0,8,8,2,6,collision,3,3,pose\n' \
+  "$header" > "$dir/current.csv"
+if ! "$python" "$script" "$dir/current.csv" > "$dir/out" 2>&1 || ! grep -q "success 50.0 %" "$dir/out"; then
+  echo "FAIL: file with the collision column: $(cat "$dir/out")"; fail=1
+fi
 expect_error() {  # name, file content, expected message part
   printf '%b' "$2" > "$dir/$1.csv"
   if "$python" "$script" "$dir/$1.csv" > "$dir/out" 2>&1; then
