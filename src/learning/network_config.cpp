@@ -330,7 +330,10 @@ namespace avin::learning
             d["orientations"] = std::to_string(numOrientations);
             d["footprint"] = footprint;
             d["resolution"] = formatDouble(resolution);
-            d["footprint_context"] = footprintContext ? "true" : "false";
+            // Written only when on: descriptions (model files, cards, checkpoint fingerprints) from
+            // before the key existed read as off, and still match one written now without context.
+            if (footprintContext)
+                d["footprint_context"] = "true";
         }
         return d;
     }

@@ -186,6 +186,7 @@ TEST(AvinSe2Config, DescriptionRoundTrip)
     EXPECT_TRUE(before.footprintContext);
     EXPECT_EQ(before.describe().at("footprint_context"), "true");
     before.footprintContext = false;
+    EXPECT_EQ(before.describe().count("footprint_context"), 0u);  // as in descriptions from before the key
     EXPECT_EQ(NetworkConfig::fromDescription({{"arch", "AVINSE2"}, {"map_size", "32"}}), before);
     EXPECT_TRUE(NetworkConfig::fromDescription({{"arch", "AVINSE2"}, {"map_size", "32"}, {"footprint_context", "true"}})
                     .footprintContext);

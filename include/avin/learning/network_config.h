@@ -121,7 +121,7 @@ namespace avin::learning
         /// level_features ("1,2,6") and shared_transition ("true"/"false"), for VIN and HVIN
         /// policy_input ("start_q" / "neighbour_values"), for AVIN-SE2 also
         /// orientations ("16"), footprint ("centauro"), resolution ("0.2", shortest
-        /// round-trip decimal) and footprint_context ("true"/"false").
+        /// round-trip decimal) and, when on, footprint_context ("true"; absent = off).
         std::map<std::string, std::string> describe() const;
 
         /// Inverse of describe(): unknown keys, malformed numbers and invalid configs throw
