@@ -43,20 +43,27 @@ namespace
         }();
         return path;
     }
+    /// A fresh (non-resuming) one-thread AVIN-SE2 run on the tiny SE(2) set, validated on it,
+    /// writing @p modelName in the test directory.
+    TrainOptions tinySe2Run(const std::string &modelName, int epochs, int batchSize)
+    {
+        TrainOptions o;
+        o.trainSet = se2Data();
+        o.validationSet = se2Data();
+        o.output = (se2Dir() / modelName).string();
+        o.resume = false;
+        o.network = NetworkConfig::defaults(NetworkConfig::Arch::AVINSE2, 16);
+        o.epochs = epochs;
+        o.batchSize = batchSize;
+        o.threads = 1;
+        o.progress = false;
+        return o;
+    }
 }  // namespace
 
 TEST(TrainingSE2, TinyRunTrainsValidatesAndEvaluatesWithTurns)
 {
-    TrainOptions o;
-    o.trainSet = se2Data();
-    o.validationSet = se2Data();
-    o.output = (se2Dir() / "avinse2_tiny.pt").string();
-    o.resume = false;
-    o.network = NetworkConfig::defaults(NetworkConfig::Arch::AVINSE2, 16);
-    o.epochs = 2;
-    o.batchSize = 8;
-    o.threads = 1;
-    o.progress = false;
+    TrainOptions o = tinySe2Run("avinse2_tiny.pt", 2, 8);
     o.validateEvery = 1;
     std::filesystem::remove(o.output + ".ckpt");
     const auto summary = train(o);
@@ -118,16 +125,7 @@ TEST(TrainingSE2, InitialWeightsStartTheRunAndForeignOnesAreRefused)
     const auto source = (se2Dir() / "init_source.pt").string();
     Model::create(before, 5).save(source);
 
-    TrainOptions o;
-    o.trainSet = se2Data();
-    o.validationSet = se2Data();
-    o.output = (se2Dir() / "avinse2_init.pt").string();
-    o.resume = false;
-    o.network = NetworkConfig::defaults(NetworkConfig::Arch::AVINSE2, 16);
-    o.epochs = 1;
-    o.batchSize = 8;
-    o.threads = 1;
-    o.progress = false;
+    TrainOptions o = tinySe2Run("avinse2_init.pt", 1, 8);
     o.learningRate = 1e-12;  // one epoch that moves nothing measurably
     o.initWeights = source;
     train(o);
@@ -175,16 +173,7 @@ TEST(TrainingSE2, InitialWeightsStartTheRunAndForeignOnesAreRefused)
 
 TEST(TrainingSE2, WeightAverageIsTheMovingAverageOfTheStepsAndOnlyTheModelFileUsesIt)
 {
-    TrainOptions o;
-    o.trainSet = se2Data();
-    o.validationSet = se2Data();
-    o.output = (se2Dir() / "avinse2_average.pt").string();
-    o.resume = false;
-    o.network = NetworkConfig::defaults(NetworkConfig::Arch::AVINSE2, 16);
-    o.epochs = 1;
-    o.batchSize = 32;  // the 18 tasks in one step: average = d w0 + (1 - d) w1
-    o.threads = 1;
-    o.progress = false;
+    TrainOptions o = tinySe2Run("avinse2_average.pt", 1, 32);  // the 18 tasks in one step: avg = d w0 + (1 - d) w1
     o.seed = 3;
     o.weightAverageDecay = 0.75;
     train(o);
