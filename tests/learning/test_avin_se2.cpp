@@ -744,9 +744,12 @@ TEST(AvinSe2Speed, DISABLED_TrainStepAndLatency)
     mallopt(M_TRIM_THRESHOLD, 1 << 30);
     using Clock = std::chrono::steady_clock;
     auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
-    for (std::int64_t S : {32, 64})
+    // 32 x 32 also without footprint context (what it costs, in the same process).
+    for (const auto &[S, context] : std::vector<std::pair<std::int64_t, bool>>{{32, true}, {32, false}, {64, true}})
     {
-        const auto config = NetworkConfig::defaults(Arch::AVINSE2, S);
+        auto config = NetworkConfig::defaults(Arch::AVINSE2, S);
+        config.footprintContext = context;
+        std::printf("footprint context %s\n", context ? "on" : "off");
         torch::manual_seed(1);
         auto net = makeNetwork(config);
         torch::optim::RMSprop optimiser(net->parameters(), torch::optim::RMSpropOptions(1e-3).eps(1e-6));
