@@ -419,8 +419,7 @@ namespace avin::learning
             rewards.push_back(reward.view({B, F, O, s, s}));
             if (l < L)
             {
-                auto block = r > 0 ? hidden.narrow(2, r, s).narrow(3, r, s) : hidden;
-                pooled = torch::max_pool2d(down_[i](block), 2);
+                pooled = torch::max_pool2d(down_[i](hidden.narrow(2, r, s).narrow(3, r, s)), 2);  // the block only
                 if (trace)
                     record("reward.abstracted" + n, torch::constant_pad_nd(pooled, {m, m, m, m}));
             }

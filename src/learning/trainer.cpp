@@ -133,6 +133,29 @@ namespace avin::learning
             std::vector<torch::Tensor> average_;
         };
 
+        /** Copies every parameter of @p from into the parameter of the same name and shape of @p to
+         *  (InputError naming @p source otherwise). */
+        void copyParameters(const torch::nn::Module &from, torch::nn::Module &to, const std::string &source)
+        {
+            const auto src = from.named_parameters();
+            auto dst = to.named_parameters();
+            if (src.size() != dst.size())
+                throw InputError(source, "parameters",
+                                 "has " + std::to_string(src.size()) + " parameter tensors, the network " + std::to_string(dst.size()));
+            torch::NoGradGuard noGrad;
+            for (const auto &p : src)
+            {
+                auto *target = dst.find(p.key());
+                if (!target)
+                    throw InputError(source, "parameters", "'" + p.key() + "' is not a parameter of the network");
+                if (target->sizes() != p.value().sizes())
+                    throw InputError(source, "parameters",
+                                     "'" + p.key() + "' is " + detail::shapeText(p.value()) + ", the network's " +
+                                         detail::shapeText(*target));
+                target->copy_(p.value());
+            }
+        }
+
         /** Copies the weights of the model file @p path into @p impl's network: same architecture,
          *  the same parameter names and shapes (InputError naming the file otherwise). */
         void initialiseFrom(const std::string &path, Model::Impl &impl)
@@ -141,23 +164,7 @@ namespace avin::learning
             if (source.config().arch != impl.config.arch)
                 throw InputError(path, "architecture",
                                  "is " + archName(source.config().arch) + ", the run trains " + archName(impl.config.arch));
-            const auto from = source.impl()->net->named_parameters();
-            auto to = impl.net->named_parameters();
-            if (from.size() != to.size())
-                throw InputError(path, "parameters",
-                                 "has " + std::to_string(from.size()) + " parameter tensors, the network " + std::to_string(to.size()));
-            torch::NoGradGuard noGrad;
-            for (const auto &p : from)
-            {
-                auto *target = to.find(p.key());
-                if (!target)
-                    throw InputError(path, "parameters", "'" + p.key() + "' is not a parameter of the network");
-                if (target->sizes() != p.value().sizes())
-                    throw InputError(path, "parameters",
-                                     "'" + p.key() + "' is " + detail::shapeText(p.value()) + ", the network's " +
-                                         detail::shapeText(*target));
-                target->copy_(p.value());
-            }
+            copyParameters(*source.impl()->net, *impl.net, path);
             std::fprintf(stderr, "initialised from %s\n", path.c_str());
         }
 
@@ -324,11 +331,7 @@ namespace avin::learning
                 throw InputError(ckpt, "fingerprint",
                                  "was written with other options (" + v.toStringRef() + "); now: " + fp +
                                      ". Use the same options or another --checkpoint");
-            auto loaded = readNetwork(a, ckpt, &o.network);
-            torch::NoGradGuard ng;
-            auto dst = impl->net->named_parameters();
-            for (const auto &p : loaded->net->named_parameters())
-                dst[p.key()].copy_(p.value());
+            copyParameters(*readNetwork(a, ckpt, &o.network)->net, *impl->net, ckpt);
             torch::serialize::InputArchive oa;
             a.read("optimizer", oa);
             optimizer->load(oa);
@@ -358,7 +361,7 @@ namespace avin::learning
         }
         else if (!o.initWeights.empty())
             initialiseFrom(o.initWeights, *impl);
-        if (o.weightAverageDecay > 0 && !averages.active())
+        if (!averages.active())  // not resumed: the average starts from the initial weights (no-op when off)
             averages.start(*impl->net);
 
         const double cpuStart = processCpuSeconds();
