@@ -117,8 +117,13 @@ namespace avin::cli
         cmd->add_option("--tasks-csv", o->tasksCsv,
                         "write one CSV row per task and model: start, goal, expert and network first actions, "
                         "outcome, steps, cost");
+        cmd->add_flag("--valid-actions-only", o->e.validActionsOnly,
+                      "valid-action masking (beyond the paper): the policy chooses among the actions whose motion "
+                      "is valid, so a rollout collides only when none is (default: the paper's protocol, the first "
+                      "invalid action fails the task)");
         cmd->add_flag("--record", o->record,
-                      "also write the metrics into each model's card (<model>.json, section \"test\")");
+                      "also write the metrics into each model's card (<model>.json, section \"test\", or "
+                      "\"test_valid_actions_only\" with --valid-actions-only)");
         cmd->callback([o]() {
             data::Dataset ds;
             std::string source;
@@ -136,6 +141,9 @@ namespace avin::cli
                 throw InputError("avin eval", "", "give --data, or --map and --scen");
             nlohmann::json out;
             out["data"] = source;
+            out["valid_actions_only"] = o->e.validActionsOnly;
+            if (o->e.validActionsOnly)
+                std::printf("valid-action masking: the policy chooses among the valid motions (not the paper's protocol)\n");
             std::ostringstream csv;
             csv.precision(12);  // costs are sums of 1 and sqrt(2): keep them exact enough to compare
             csv << "model,environment,task,start_x,start_y,start_h,goal_x,goal_y,goal_h,expert_actions,optimal_cost,"
@@ -196,7 +204,8 @@ namespace avin::cli
                     metrics["environments"] = o->e.maxEnvironments > 0
                                                   ? std::min<std::size_t>(ds.environments.size(), o->e.maxEnvironments)
                                                   : ds.environments.size();
-                    card["test"] = metrics;
+                    metrics["valid_actions_only"] = o->e.validActionsOnly;
+                    card[o->e.validActionsOnly ? "test_valid_actions_only" : "test"] = metrics;
                     writeFileAtomic(cardPath, card.dump(2) + "\n");
                 }
             }

@@ -17,6 +17,7 @@ namespace avin::data
         occupancy.assign(n, 0.0f);
         goal.assign(n, 0.0f);
         heading.assign(static_cast<std::size_t>(batchSize), 0);
+        allowed.clear();
     }
 
     void fillWindow(const grid::OccupancyGrid &map, const Pose &robot, const Pose &goal, bool se2, WindowBatch &out, int b)
@@ -114,6 +115,18 @@ namespace avin::data
         }
     }  // namespace
 
+    void allowValidActions(const grid::OccupancyGrid &map, const Pose &robot, const RolloutOptions &opt,
+                           WindowBatch &out, int b)
+    {
+        if (opt.se2 && !opt.motionValid)
+            throw Error("allowValidActions: SE(2) needs a motion validity check");
+        const int numActions = opt.se2 ? search::NUM_ACTIONS_SE2 : search::NUM_MOVES_2D;
+        out.allowed.resize(static_cast<std::size_t>(out.batch) * numActions, 1);
+        for (int a = 0; a < numActions; ++a)
+            out.allowed[static_cast<std::size_t>(b) * numActions + a] =
+                opt.se2 ? opt.motionValid(map, robot, a) : moveValid2D(map, robot, a, opt.cornerCutting);
+    }
+
     std::vector<RolloutResult> rollout(const std::vector<RolloutTask> &tasks, const BatchPolicy &policy,
                                        const RolloutOptions &opt)
     {
@@ -148,6 +161,8 @@ namespace avin::data
                 {
                     const std::size_t i = active[begin + static_cast<std::size_t>(b)];
                     fillWindow(*tasks[i].map, results[i].path.back(), tasks[i].goal, opt.se2, batch, b);
+                    if (opt.validActionsOnly)
+                        allowValidActions(*tasks[i].map, results[i].path.back(), opt, batch, b);
                 }
                 actions.assign(static_cast<std::size_t>(B), -1);
                 policy(batch, actions);

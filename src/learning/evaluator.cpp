@@ -94,6 +94,7 @@ namespace avin::learning
         ro.windowSize = model.config().mapSize;
         ro.maxBatch = opt.maxBatch;
         ro.cornerCutting = ds.cornerCutting;
+        ro.validActionsOnly = opt.validActionsOnly;
         // SE(2): the lattice of each environment's map (the same motion checks as the expert's).
         std::map<const grid::OccupancyGrid *, std::unique_ptr<search::SE2LatticeEnvironment>> lattices;
         if (se2)
@@ -137,7 +138,11 @@ namespace avin::learning
                 const std::size_t end = std::min(tasks.size(), begin + static_cast<std::size_t>(opt.maxBatch));
                 w.resize(ro.windowSize, static_cast<int>(end - begin));
                 for (std::size_t i = begin; i < end; ++i)
+                {
                     data::fillWindow(*tasks[i].map, tasks[i].start, tasks[i].goal, se2, w, static_cast<int>(i - begin));
+                    if (opt.validActionsOnly)
+                        data::allowValidActions(*tasks[i].map, tasks[i].start, ro, w, static_cast<int>(i - begin));
+                }
                 model.act(w, actions);
                 for (std::size_t i = begin; i < end; ++i)
                 {

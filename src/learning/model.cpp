@@ -1,6 +1,7 @@
 #include "avin/learning/model.h"
 
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -187,13 +188,23 @@ namespace avin::learning
     void Model::act(data::WindowBatch &w, std::vector<int> &actions) const
     {
         c10::InferenceMode guard;
-        auto a = impl_->net
+        auto l = impl_->net
                      ->forward(occupancyTensor(w, impl_->device), goalTensor(w, impl_->device),
                                headingTensor(impl_->config, w, impl_->device))
-                     .argmax(1)
-                     .to(torch::kCPU)
-                     .to(torch::kInt32)
-                     .contiguous();
+                     .to(torch::kCPU);
+        if (!w.allowed.empty())
+        {
+            const std::int64_t B = l.size(0), A = l.size(1);
+            if (w.allowed.size() != static_cast<std::size_t>(B * A))
+                throw Error("Model::act: the action mask has " + std::to_string(w.allowed.size()) + " entries, " +
+                            std::to_string(B) + " windows x " + std::to_string(A) + " actions need " +
+                            std::to_string(B * A));
+            auto allowed = torch::from_blob(w.allowed.data(), {B, A}, torch::kUInt8).to(torch::kBool);
+            // A row that allows nothing stays unmasked: the caller's motion check then rejects the choice.
+            allowed = allowed.logical_or(allowed.any(1, true).logical_not());
+            l = l.masked_fill(allowed.logical_not(), -std::numeric_limits<float>::infinity());
+        }
+        auto a = l.argmax(1).to(torch::kInt32).contiguous();
         actions.assign(a.data_ptr<int>(), a.data_ptr<int>() + a.numel());
     }
 

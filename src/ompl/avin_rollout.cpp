@@ -55,7 +55,8 @@ namespace avin::planning
         double fieldSeconds = 0.0;
         const detail::RolloutTrace trace =
             detail::runLatticeRollout(*model_, env, world_->grid, q.startId, q.goal.ix, q.goal.iy, q.goal.heading,
-                                      maxSteps, subgoals_, q.options.stop, counters, fieldSeconds);
+                                      maxSteps, subgoals_, q.options.stop, counters, fieldSeconds, {}, 0,
+                                      validActionsOnly_);
         heuristicTime_ = fieldSeconds;
         searchTime_ = detail::secondsSince(t1) - fieldSeconds;
         rollout_ = trace.poses;

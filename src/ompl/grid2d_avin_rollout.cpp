@@ -89,6 +89,7 @@ namespace avin::planning
         rq.costToGo = subgoals_ ? &field : nullptr;
         rq.motionValid = [&env](const data::Pose &p, int a) { return env.isFree(p.x, p.y) && env.moveValid(p.x, p.y, a); };
         rq.stop = q.options.stop;
+        rq.validActionsOnly = validActionsOnly_;
         detail::RolloutCounters counters{&steps_, &networkCalls_, &subgoalSteps_, &inferenceTime_};
         const detail::RolloutTrace trace = detail::runRollout(*model_, rq, counters);
         rollout_ = trace.poses;

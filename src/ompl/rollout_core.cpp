@@ -111,6 +111,12 @@ namespace avin::planning::detail
                 }
             }
             data::fillWindow(*q.map, cur, shown, q.se2, window, 0);
+            if (q.validActionsOnly)
+            {
+                window.allowed.resize(static_cast<std::size_t>(numActions));
+                for (int a = 0; a < numActions; ++a)
+                    window.allowed[static_cast<std::size_t>(a)] = q.motionValid(cur, a);
+            }
             const auto t0 = std::chrono::steady_clock::now();
             model.act(window, actions);
             const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -239,7 +245,8 @@ namespace avin::planning::detail
                                    const grid::OccupancyGrid &windowMap, int startId, int goalX, int goalY,
                                    int goalHeading, int maxSteps, bool subgoals, std::function<bool()> stop,
                                    const RolloutCounters &counters, double &fieldSeconds,
-                                   std::function<double(const data::Pose &)> progress, int stallSteps)
+                                   std::function<double(const data::Pose &)> progress, int stallSteps,
+                                   bool validActionsOnly)
     {
         // One 2D cost-to-go field per query (the subgoals'), over the any-heading-free cells.
         const auto t0 = std::chrono::steady_clock::now();
@@ -273,6 +280,7 @@ namespace avin::planning::detail
         rq.stop = std::move(stop);
         rq.progress = std::move(progress);
         rq.stallSteps = stallSteps;
+        rq.validActionsOnly = validActionsOnly;
         return runRollout(model, rq, counters);
     }
 }  // namespace avin::planning::detail

@@ -74,6 +74,9 @@ namespace avin::planning::detail
          *  actions in a row (a policy that wanders without getting closer). */
         std::function<double(const data::Pose &)> progress;
         int stallSteps{0};
+        /** Valid-action masking: the network chooses among the actions q.motionValid accepts (a
+         *  collision then means no action was valid). Off: the paper's pure rollout. */
+        bool validActionsOnly{false};
     };
 
     /** What one rollout did. */
@@ -97,7 +100,7 @@ namespace avin::planning::detail
 
     /** Rolls @p model out from q.start: each step fills the robot-centred window (the goal, or the
      *  subgoal when the goal is outside the window and q.costToGo is given), runs Model::act at batch
-     *  1, polls q.stop, and applies the action when q.motionValid accepts it. Stops on the goal,
+     *  1 (with q.validActionsOnly, masked to the valid motions), polls q.stop, and applies the action when q.motionValid accepts it. Stops on the goal,
      *  an invalid motion, q.maxSteps actions, a revisited pose, no progress for q.stallSteps actions
      *  (when q.progress is set), or q.stop (see RolloutStop). The order of the checks after a move
      *  (goal, step limit, revisit) is data::rollout's; the stall check comes last.
@@ -113,7 +116,8 @@ namespace avin::planning::detail
                                    const grid::OccupancyGrid &windowMap, int startId, int goalX, int goalY,
                                    int goalHeading, int maxSteps, bool subgoals, std::function<bool()> stop,
                                    const RolloutCounters &counters, double &fieldSeconds,
-                                   std::function<double(const data::Pose &)> progress = {}, int stallSteps = 0);
+                                   std::function<double(const data::Pose &)> progress = {}, int stallSteps = 0,
+                                   bool validActionsOnly = false);
 
     /** Loads a model file for a rollout planner and checks its kind: @p se2 needs an AVIN-SE2
      *  network, otherwise a 2D one (AVIN-2D, VIN, HVIN). @throws std::runtime_error with a message

@@ -178,3 +178,59 @@ TEST(Rollout, CollisionOscillationAndStepLimitEndARollout)
     // A policy answering an impossible action is an error, not a silent wrong result.
     EXPECT_THROW(rollout({{&map, Pose{0, 0, 0}, Pose{0, 4, 0}, 4, 4}}, constant(9), o), avin::Error);
 }
+
+// Valid-action masking: every policy call gets, per window, exactly the actions whose move from the
+// robot's pose is valid (grid rule, corner cutting included); a policy that honours the mask never
+// collides, and the unmasked rollout of the same policy does.
+TEST(Rollout, ValidActionMaskHoldsExactlyTheValidMovesOfEachPose)
+{
+    auto map = grid::OccupancyGrid::fromAscii(
+        "......\n"
+        ".##...\n"
+        "...#..\n"
+        ".#....\n"
+        "......\n");
+    for (const bool cornerCutting : {false, true})
+    {
+        RolloutOptions o;
+        o.windowSize = 8;
+        o.cornerCutting = cornerCutting;
+        std::vector<std::vector<std::uint8_t>> seen;  // the mask of each call (batch 1)
+        // Prefers east, then the lowest-numbered allowed action.
+        BatchPolicy firstAllowed = [&](WindowBatch &w, std::vector<int> &acts) {
+            acts.assign(static_cast<std::size_t>(w.batch), 0);
+            if (w.allowed.empty())
+                return;
+            ASSERT_EQ(w.allowed.size(), static_cast<std::size_t>(w.batch) * search::NUM_MOVES_2D);
+            seen.push_back(w.allowed);
+            for (int a = 0; a < search::NUM_MOVES_2D; ++a)
+                if (w.allowed[static_cast<std::size_t>(a)])
+                {
+                    acts[0] = a;
+                    break;
+                }
+        };
+        const RolloutTask task{&map, Pose{0, 2, 0}, Pose{5, 0, 0}, 20, 6};
+        const auto pure = rollout({task}, firstAllowed, o);
+        EXPECT_EQ(pure[0].outcome, RolloutOutcome::Collision);  // east from (0,2) ... into (3,2)
+        EXPECT_TRUE(seen.empty());                              // no mask unless asked for
+        o.validActionsOnly = true;
+        const auto masked = rollout({task}, firstAllowed, o)[0];
+        EXPECT_NE(masked.outcome, RolloutOutcome::Collision);
+        ASSERT_EQ(seen.size(), static_cast<std::size_t>(masked.steps));
+        for (std::size_t k = 0; k < seen.size(); ++k)
+            for (int a = 0; a < search::NUM_MOVES_2D; ++a)
+            {
+                const Pose &p = masked.path[k];
+                EXPECT_EQ(seen[k][static_cast<std::size_t>(a)] != 0,
+                          search::moveValid2D([&](int x, int y) { return map.occupied(x, y); }, p.x, p.y, a, cornerCutting))
+                    << "pose (" << p.x << ", " << p.y << ") action " << a << " corner cutting " << cornerCutting;
+            }
+    }
+    // A window batch resized for the next call starts unmasked.
+    WindowBatch w;
+    w.resize(8, 2);
+    w.allowed.assign(16, 1);
+    w.resize(8, 1);
+    EXPECT_TRUE(w.allowed.empty());
+}

@@ -439,3 +439,53 @@ TEST(Evaluation, MetricsAreConsistentAndRolloutsFollowTheRules)
     EXPECT_EQ(r.poseCollisions, poseCollisions);
     EXPECT_EQ(r.poseCollisions + r.motionCollisions, r.outcomes[1]);
 }
+
+// Valid-action masking: Model::act takes the best allowed action (a row that allows nothing keeps
+// the unmasked argmax), and an evaluation with masking has no collisions where every reachable cell
+// has a valid move (2D moves are reversible), while the same untrained network collides without it.
+TEST(Evaluation, ValidActionMaskingChoosesTheBestAllowedActionAndRemovesCollisions)
+{
+    const auto ds = data::loadDataset(tinyData().second);
+    const Model m = Model::create(NetworkConfig::defaults(NetworkConfig::Arch::HVIN, 16), 3);
+    const auto tasks = rolloutTasks(ds);
+    const int B = 12, A = 8;
+    data::WindowBatch w;
+    w.resize(16, B);
+    for (int b = 0; b < B; ++b)
+        data::fillWindow(*tasks[static_cast<std::size_t>(b)].map, tasks[static_cast<std::size_t>(b)].start,
+                         tasks[static_cast<std::size_t>(b)].goal, false, w, b);
+    std::vector<float> logits;
+    m.logits(w, logits);
+    std::vector<int> plain, masked;
+    m.act(w, plain);
+    // Forbid each row's argmax; row 0 forbids everything.
+    w.allowed.assign(static_cast<std::size_t>(B * A), 1);
+    for (int b = 0; b < B; ++b)
+        w.allowed[static_cast<std::size_t>(b * A + plain[static_cast<std::size_t>(b)])] = 0;
+    std::fill(w.allowed.begin(), w.allowed.begin() + A, 0);
+    m.act(w, masked);
+    EXPECT_EQ(masked[0], plain[0]);
+    for (int b = 1; b < B; ++b)
+    {
+        int second = -1;
+        for (int a = 0; a < A; ++a)
+            if (a != plain[static_cast<std::size_t>(b)] &&
+                (second < 0 || logits[static_cast<std::size_t>(b * A + a)] > logits[static_cast<std::size_t>(b * A + second)]))
+                second = a;
+        EXPECT_EQ(masked[static_cast<std::size_t>(b)], second) << "window " << b;
+    }
+    w.allowed.resize(5);
+    EXPECT_THROW(m.act(w, masked), avin::Error);
+
+    EvalOptions eo;
+    eo.timedTasks = 3;
+    const auto pure = evaluate(m, ds, eo);
+    eo.validActionsOnly = true;
+    const auto withMask = evaluate(m, ds, eo);
+    EXPECT_GT(pure.outcomes[1], 0u);
+    EXPECT_EQ(withMask.outcomes[1], 0u);
+    EXPECT_EQ(withMask.tasks, pure.tasks);
+    for (std::size_t i = 0; i < withMask.perTask.size(); ++i)
+        if (withMask.perTask[i].outcome == data::RolloutOutcome::Success)
+            EXPECT_LE(withMask.perTask[i].steps, 2 * withMask.perTask[i].expertActions);
+}

@@ -649,6 +649,62 @@ TEST(OmplAVINRollout, ContractValidPathsAndApproximateSolutions)
     EXPECT_GE(approximate, 1);  // an untrained policy fails somewhere
 }
 
+// valid_actions_only (a declared parameter): without subgoals the planner is the data layer's masked
+// rollout step for step, and it ends in a collision only at a pose where no action is valid, while the
+// same untrained network's pure rollouts collide.
+TEST(OmplAVINRollout, ValidActionsOnlyIsTheMaskedRolloutAndNeverPicksAnInvalidMotion)
+{
+    avin::grid::Rng rng(12);
+    const learning::Model model = learning::Model::load(modelSE2());
+    learning::Model::setThreads(1);
+    int runs = 0, pureCollisions = 0;
+    for (std::uint64_t seed = 4; seed <= 6; ++seed)
+    {
+        FootprintProblem p(se2Map(seed), avin::grid::Footprint::centauro());
+        const auto &env = *p.world()->lattice;
+        for (int q = 0; q < 4; ++q)
+        {
+            const auto s = avin_test::randomValidPose(env, rng), t = avin_test::randomValidPose(env, rng);
+            data::RolloutTask rt{&p.world()->grid, {s.ix, s.iy, s.heading}, {t.ix, t.iy, t.heading},
+                                 4 * (env.width() + env.height()), 0.0};
+            data::RolloutOptions ro;
+            ro.windowSize = model.config().mapSize;
+            ro.maxBatch = 1;
+            ro.se2 = true;
+            ro.numHeadings = 16;
+            ro.motionValid = [&env](const avin::grid::OccupancyGrid &, const data::Pose &x, int a) {
+                return env.motionValid(x.x, x.y, x.h, a);
+            };
+            pureCollisions += data::rollout({rt}, model.policy(), ro)[0].outcome == data::RolloutOutcome::Collision;
+            ro.validActionsOnly = true;
+            const data::RolloutResult ref = data::rollout({rt}, model.policy(), ro)[0];
+
+            og::SimpleSetup ss(p.spaceInformation());
+            ss.setStartAndGoalStates(p.latticeState(s.ix, s.iy, s.heading), p.latticeState(t.ix, t.iy, t.heading));
+            auto planner = rolloutSE2(ss.getSpaceInformation());
+            ASSERT_TRUE(planner->params().setParam("valid_actions_only", "1"));
+            ASSERT_TRUE(planner->params().setParam("subgoals", "0"));
+            EXPECT_TRUE(planner->getValidActionsOnly());
+            ss.setPlanner(planner);
+            const ob::PlannerStatus status = ss.solve(30.0);
+            ASSERT_TRUE(status == ob::PlannerStatus::EXACT_SOLUTION || status == ob::PlannerStatus::APPROXIMATE_SOLUTION)
+                << status.asString();
+            ++runs;
+            expectValidPath(ss.getSpaceInformation(), ss.getSolutionPath());
+            ASSERT_EQ(planner->getRollout(), ref.path) << "query " << runs;
+            EXPECT_EQ(planner->getRolloutOutcome(), referenceOutcome(ref.outcome));
+            if (planner->getRolloutOutcome() == "collision")
+            {
+                const data::Pose &last = planner->getRollout().back();
+                for (int a = 0; a < 10; ++a)
+                    EXPECT_FALSE(env.motionValid(last.x, last.y, last.h, a));
+            }
+        }
+    }
+    EXPECT_EQ(runs, 12);
+    EXPECT_GT(pureCollisions, 0);  // the masking had something to remove
+}
+
 TEST(OmplAVINRollout, TerminationAfterNChecksAndClear)
 {
     FootprintProblem p(avin::grid::OccupancyGrid(48, 48, 0.2), avin::grid::Footprint::centauro());

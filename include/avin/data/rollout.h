@@ -6,6 +6,7 @@
 // window cell (row r, col c) shows world cell (x - S/2 + c, y - S/2 + r). Cells outside the world
 // are obstacles. The goal map holds 1 at the goal (2D) or goal heading + 1 (SE(2)) when the goal
 // lies in the window, else it is all zero.
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -23,6 +24,10 @@ namespace avin::data
         std::vector<float> occupancy;
         std::vector<float> goal;
         std::vector<int> heading;  ///< start heading per window (SE(2); 0 in 2D)
+        /** Optional action mask, [B][numActions], 1 = the policy may choose it. Empty (what resize
+         *  leaves) = every action. A window whose row allows nothing is left unmasked, so the caller's
+         *  motion check sees the policy's own choice fail. */
+        std::vector<std::uint8_t> allowed;
         void resize(int windowSize, int batchSize);
         float *occupancyAt(int b)
         {
@@ -94,9 +99,19 @@ namespace avin::data
         double turnCost{0.0};     ///< SE(2): cost of one turn in cells
         int maxBatch{256};        ///< tasks advanced in lockstep per policy call
         bool cornerCutting{false};  ///< 2D: a diagonal may pass between two blocked orthogonal cells
+        /** Valid-action masking (beyond the paper, whose rollout fails on the first invalid action):
+         *  the policy chooses among the actions whose motion is valid from the current pose (the
+         *  same checks as the collision test), so a rollout collides only when no action is valid. */
+        bool validActionsOnly{false};
         /** SE(2): checks a motion from a valid pose (poseValid of the target included). Required when se2. */
         std::function<bool(const grid::OccupancyGrid &, const Pose &, int action)> motionValid;
     };
+
+    /** Sets slot b's row of out.allowed (sized for out.batch windows, other rows allowed) to the
+     *  actions whose motion from @p robot is valid under @p options (SE(2): options.motionValid;
+     *  2D: the grid move rule with options.cornerCutting). */
+    void allowValidActions(const grid::OccupancyGrid &map, const Pose &robot, const RolloutOptions &options,
+                           WindowBatch &out, int b);
 
     /** Rolls out @p policy on every task, re-building each robot-centred window after every step. */
     std::vector<RolloutResult> rollout(const std::vector<RolloutTask> &tasks, const BatchPolicy &policy,

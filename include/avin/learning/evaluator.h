@@ -62,6 +62,9 @@ namespace avin::learning
         int timedTasks{200};  ///< tasks rolled out one by one at batch 1 for the timing (0 = none)
         int threads{1};
         int maxEnvironments{0};  ///< 0 = all
+        /** Valid-action masking (data::RolloutOptions::validActionsOnly) for the rollouts, the
+         *  timing and the first action of the accuracy. Off = the paper's protocol. */
+        bool validActionsOnly{false};
     };
 
     /** Tasks of a dataset as rollout tasks (maxSteps = 2 x expert actions). */

@@ -35,7 +35,8 @@ namespace avin::learning
 
         /** Logits [B x numActions] for a batch of windows (row-major into @p logits). */
         void logits(data::WindowBatch &windows, std::vector<float> &logits) const;
-        /** Argmax action per window. */
+        /** Argmax action per window; with windows.allowed, the best allowed one (a window that allows
+         *  nothing keeps its unmasked argmax). */
         void act(data::WindowBatch &windows, std::vector<int> &actions) const;
         /** Final state values of a forward pass, per window and level. Geometry of level l (0 = the
          *  finest): `side` x `side` cells, each covering `cellSize(l)` x `cellSize(l)` window cells,

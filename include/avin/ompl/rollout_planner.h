@@ -52,6 +52,18 @@ namespace avin::planning
         {
             return subgoals_;
         }
+        /** \brief Valid-action masking (beyond the paper): the network chooses among the actions
+            whose motion is valid, so the rollout ends in a collision only when none is. Off (the
+            default): the paper's pure rollout, which stops at the first invalid choice. */
+        void setValidActionsOnly(bool on)
+        {
+            validActionsOnly_ = on;
+        }
+        /** \brief Whether valid-action masking is on. */
+        bool getValidActionsOnly() const
+        {
+            return validActionsOnly_;
+        }
         /** \brief LibTorch intra-op threads for inference (process-wide), 1..256.
             @throws std::invalid_argument otherwise. */
         void setInferenceThreads(int threads);
@@ -120,6 +132,7 @@ namespace avin::planning
         bool se2_{false};
         int maxSteps_{0};
         bool subgoals_{true};
+        bool validActionsOnly_{false};
         int inferenceThreads_{1};
 
         std::atomic<std::size_t> steps_{0};
@@ -143,6 +156,8 @@ namespace avin::planning
         this->template declareParam<std::string>("model", this, &Self::setModel, &Self::getModel);
         this->template declareParam<int>("max_steps", this, &Self::setMaxSteps, &Self::getMaxSteps, "0:1:100000");
         this->template declareParam<bool>("subgoals", this, &Self::setSubgoals, &Self::getSubgoals, "0,1");
+        this->template declareParam<bool>("valid_actions_only", this, &Self::setValidActionsOnly,
+                                          &Self::getValidActionsOnly, "0,1");
         this->template declareParam<int>("inference_threads", this, &Self::setInferenceThreads,
                                          &Self::getInferenceThreads, "1:1:64");
         this->addPlannerProgressProperty("steps INTEGER", [this] { return std::to_string(getSteps()); });
