@@ -3,15 +3,22 @@
 # Usage: scripts/train-se2.sh [CPU_BUDGET_MIN]     e.g. scripts/train-se2.sh 600
 # The SE(2) datasets (Centauro, 0.2 m cells, 16 headings) are regenerated deterministically (seed 1)
 # when missing. Schedule: the paper's cyclic learning rate (cosine, warm restarts, each cycle 1.5x
-# longer, its initial lr x0.95), here with a first cycle of 44 epochs from lr 0.00069.
+# longer, its initial lr x0.95), with each stage's first cycle below.
 #
-# The run starts from models/avinse2_se2_32_nocontext.pt: the best validated epoch (75) of the first
-# run (78 epochs from scratch without footprint context, 13,840 CPU-s; RUN=nocontext resumes it),
-# where that run stood in its second cycle (lr 0.00069, 44 epochs to the cycle's end). This run adds
-# footprint context (the reward module sees the footprint's reach around each level's block) and
-# an exponential moving average of the weights (decay 0.999 per step, ~3.7 epochs) for validation
-# and the model file. Budgets: CPU_BUDGET_MIN counts this run's CPU only; the first run's is in
-# its card.
+# Three stages, each resumable (RUN selects one; rerun the same command to continue it):
+#   RUN=nocontext  the first run: from scratch, without footprint context (models/avinse2_se2_32_nocontext.pt)
+#   RUN=context    from its best epoch (75), with footprint context (the reward module sees the
+#                  footprint's reach around each level's block) and an exponential moving average of
+#                  the weights (decay 0.999 per step, ~3.7 epochs) for validation and the model file;
+#                  first cycle 44 epochs from lr 0.00069, where the first run stood in its second cycle
+#                  (models/avinse2_se2_32_context.pt)
+#   RUN=invalid    the shipped model (default): from the context run's best epoch (35), adding the
+#                  invalid-action loss (--invalid-action-loss 1: -log P(valid actions) at every
+#                  sample's pose, beyond the paper), averaging as before, a 24-epoch cosine from lr
+#                  0.0003 (models/avinse2_se2_32.pt)
+#   RUN=control    the same as RUN=invalid without the invalid-action loss: its matched control
+#                  (models/avinse2_se2_32_control.pt)
+# Budgets: CPU_BUDGET_MIN counts the stage's own CPU only; the earlier stages' are in their cards.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUDGET=${1:-600}
@@ -19,7 +26,7 @@ SIZE=${SIZE:-32}
 AVIN=${AVIN:-build/src/avin}
 DATA=${DATA:-data}
 THREADS=${THREADS:-2}
-RUN=${RUN:-context}
+RUN=${RUN:-invalid}
 [ -f "$DATA/se2_${SIZE}_train.avds" ] || "$AVIN" generate --kind se2 --size "$SIZE" --seed 1 --out "$DATA"
 export OMP_WAIT_POLICY=PASSIVE
 # LibTorch's BLAS (OpenBLAS) would start its own spinning thread beside the intra-op threads (CPU
@@ -35,7 +42,19 @@ if [ "$RUN" = nocontext ]; then
   exec "$AVIN" train "${common[@]}" --out "models/avinse2_se2_${SIZE}_nocontext.pt" --footprint-context false \
     --seed 1 --card-note "$DATA_NOTE"
 fi
-exec "$AVIN" train "${common[@]}" --out "models/avinse2_se2_${SIZE}.pt" --footprint-context true \
-  --init-weights "models/avinse2_se2_${SIZE}_nocontext.pt" --lr 0.00069 --cycle-epochs 44 --weight-average 0.999 \
-  --seed 2 --card-note "$DATA_NOTE Fine-tuned from models/avinse2_se2_${SIZE}_nocontext.pt (epoch 75 of a run \
+if [ "$RUN" = context ]; then
+  exec "$AVIN" train "${common[@]}" --out "models/avinse2_se2_${SIZE}_context.pt" --footprint-context true \
+    --init-weights "models/avinse2_se2_${SIZE}_nocontext.pt" --lr 0.00069 --cycle-epochs 44 --weight-average 0.999 \
+    --seed 2 --card-note "$DATA_NOTE Fine-tuned from models/avinse2_se2_${SIZE}_nocontext.pt (epoch 75 of a run \
 without footprint context, 13,840 CPU-s; see its card) with footprint context and weight averaging."
+fi
+case "$RUN" in
+  invalid) OUT="models/avinse2_se2_${SIZE}.pt"; LAMBDA=1 ;;
+  control) OUT="models/avinse2_se2_${SIZE}_control.pt"; LAMBDA=0 ;;
+  *) echo "train-se2.sh: RUN must be nocontext, context, invalid or control, got '$RUN'" >&2; exit 2 ;;
+esac
+exec "$AVIN" train "${common[@]}" --out "$OUT" --footprint-context true \
+  --init-weights "models/avinse2_se2_${SIZE}_context.pt" --lr 0.0003 --cycle-epochs 24 --weight-average 0.999 \
+  --invalid-action-loss "$LAMBDA" --seed 3 --card-note "$DATA_NOTE Fine-tuned from \
+models/avinse2_se2_${SIZE}_context.pt (epoch 35 of the context run, itself fine-tuned from the first run's epoch 75; \
+see their cards), invalid-action loss weight $LAMBDA (RUN=$RUN)."

@@ -63,6 +63,10 @@ namespace avin::cli
                         "decay d of an exponential moving average of the weights after every step (beyond the "
                         "paper; e.g. 0.999): validation and the model file use the average; 0 = off")
             ->capture_default_str();
+        cmd->add_option("--invalid-action-loss", o->t.invalidActionLossWeight,
+                        "weight of an extra loss term, -log P(valid actions) at each sample's pose (beyond the "
+                        "paper; e.g. 1): teaches which of the non-expert actions would collide; 0 = off")
+            ->capture_default_str();
         cmd->add_option("--card-note", o->t.dataDescription,
                         "free text for the model card: how the data was made, the budget, what was cut vs the paper");
         cmd->callback([o]() {

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -17,7 +18,9 @@
 #include "avin/grid/error.h"
 #include "avin/grid/random.h"
 #include "avin/learning/evaluator.h"
+#include "avin/grid/footprint.h"
 #include "avin/search/grid2d.h"
+#include "avin/search/se2_lattice.h"
 #include "model_impl.h"
 
 namespace avin::learning
@@ -48,6 +51,8 @@ namespace avin::learning
               << " reset=" << o.resetOptimizerOnRestart;
             if (o.weightAverageDecay > 0)  // runs without averaging keep the fingerprint they had before it
                 s << " average=" << o.weightAverageDecay;
+            if (o.invalidActionLossWeight > 0)
+                s << " invalid_loss=" << o.invalidActionLossWeight;
             return s.str();
         }
 
@@ -242,6 +247,9 @@ namespace avin::learning
             throw InputError("--checkpoint-min", "", "must be >= 0 (0 = after every epoch)");
         if (!(o.weightAverageDecay >= 0.0 && o.weightAverageDecay < 1.0))
             throw InputError("--weight-average", "", "must be in [0, 1) (0 = off), got " + std::to_string(o.weightAverageDecay));
+        if (!(o.invalidActionLossWeight >= 0.0) || !std::isfinite(o.invalidActionLossWeight))
+            throw InputError("--invalid-action-loss", "", "must be a finite weight >= 0 (0 = off), got " +
+                                                            std::to_string(o.invalidActionLossWeight));
         if (o.threads < 1 || o.threads > 1024)
             throw InputError("--threads", "", "must be in 1..1024, got " + std::to_string(o.threads));
         if (o.output.empty())
@@ -293,6 +301,30 @@ namespace avin::learning
         for (std::size_t a = 0; a < weights.size(); ++a)
             weights[a] = counts[a] > 0 ? static_cast<float>(total / (numActions * counts[a])) : 1.0f;
         const auto classWeights = torch::tensor(weights).to(device);
+
+        // The invalid-action loss's move rule is the rollout's: the dataset's corner-cutting rule in
+        // 2D, the lattice's motions in SE(2) (one lattice per training map, built when first sampled).
+        const bool invalidLoss = o.invalidActionLossWeight > 0;
+        std::vector<std::unique_ptr<search::SE2LatticeEnvironment>> lattices;
+        std::shared_ptr<const search::SE2LatticeGeometry> geometry;
+        if (invalidLoss && se2)
+        {
+            if (trainSet.footprint != "centauro")
+                throw InputError(o.trainSet, "footprint", "unknown footprint '" + trainSet.footprint + "'");
+            lattices.resize(trainSet.environments.size());
+            geometry = std::make_shared<const search::SE2LatticeGeometry>(grid::Footprint::centauro(),
+                                                                         trainSet.resolution, trainSet.numHeadings);
+        }
+        auto actionValid = [&](int env, const data::Pose &p, int a) {
+            const auto &map = trainSet.environments[static_cast<std::size_t>(env)].map;
+            if (!se2)
+                return search::moveValid2D([&map](int x, int y) { return map.occupied(x, y); }, p.x, p.y, a,
+                                           trainSet.cornerCutting);
+            auto &lattice = lattices[static_cast<std::size_t>(env)];
+            if (!lattice)
+                lattice = std::make_unique<search::SE2LatticeEnvironment>(map, geometry);
+            return lattice->motionValid(p.x, p.y, p.h, a);
+        };
 
         Model model = Model::create(o.network, o.seed);
         auto impl = model.impl();
@@ -402,6 +434,7 @@ namespace avin::learning
         const int S = o.network.mapSize;
         data::WindowBatch batch;
         std::vector<std::int64_t> labels;
+        std::vector<std::uint8_t> validActions;  // [B][numActions], for the invalid-action loss
         double samplesPerSec = 0;
         int epoch = startEpoch;
         double lastLoss = 0, lastAcc = 0;
@@ -426,6 +459,8 @@ namespace avin::learning
                 card["training"]["initial_weights"] = o.initWeights;
             if (o.weightAverageDecay > 0)
                 card["training"]["weight_average_decay"] = o.weightAverageDecay;
+            if (invalidLoss)
+                card["training"]["invalid_action_loss"] = o.invalidActionLossWeight;
             card["training"]["optimizer"] = "RMSprop(lr, alpha 0.99, eps 1e-6)";
             card["training"]["batch"] = o.batchSize;
             card["training"]["learning_rate"] = o.learningRate;
@@ -511,6 +546,8 @@ namespace avin::learning
                 if (batch.batch != B || batch.size != S)
                     batch.resize(S, B);
                 labels.resize(static_cast<std::size_t>(B));
+                if (invalidLoss)
+                    validActions.assign(static_cast<std::size_t>(B) * numActions, 0);
                 for (int b = 0; b < B; ++b)
                 {
                     const TaskRef &ref = tasks[order[begin + static_cast<std::size_t>(b)]];
@@ -526,6 +563,9 @@ namespace avin::learning
                     labels[static_cast<std::size_t>(b)] =
                         se2 ? data::pathActions({p, q}, trainSet.kind, trainSet.numHeadings)[0]
                             : search::moveIndex2D(q.x - p.x, q.y - p.y);
+                    if (invalidLoss)
+                        for (int a = 0; a < numActions; ++a)
+                            validActions[static_cast<std::size_t>(b) * numActions + a] = actionValid(ref.env, p, a);
                 }
                 auto occ = occupancyTensor(batch, device), goal = goalTensor(batch, device);
                 auto y = torch::from_blob(labels.data(), {B}, torch::kInt64).to(device);
@@ -533,6 +573,16 @@ namespace avin::learning
                 auto logits = impl->net->forward(occ, goal, headingTensor(o.network, batch, device));
                 auto loss = torch::nn::functional::cross_entropy(
                     logits, y, torch::nn::functional::CrossEntropyFuncOptions().weight(classWeights));
+                if (invalidLoss)
+                {
+                    // -log P(valid) = logsumexp(all logits) - logsumexp(valid logits); the expert's
+                    // action is valid, so every row has a finite second term.
+                    auto valid = torch::from_blob(validActions.data(), {B, numActions}, torch::kUInt8)
+                                     .to(device)
+                                     .to(torch::kBool);
+                    auto validOnly = logits.masked_fill(valid.logical_not(), -std::numeric_limits<float>::infinity());
+                    loss = loss + o.invalidActionLossWeight * (logits.logsumexp(1) - validOnly.logsumexp(1)).mean();
+                }
                 loss.backward();
                 optimizer->step();
                 averages.update(*impl->net);

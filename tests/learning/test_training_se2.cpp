@@ -6,14 +6,18 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "avin/data/dataset.h"
 #include "avin/grid/error.h"
+#include "avin/grid/footprint.h"
 #include "avin/learning/evaluator.h"
 #include "avin/learning/model.h"
 #include "avin/learning/trainer.h"
+#include "avin/search/se2_lattice.h"
 #include "model_impl.h"
 
 using namespace avin;
@@ -229,4 +233,103 @@ TEST(TrainingSE2, WeightAverageIsTheMovingAverageOfTheStepsAndOnlyTheModelFileUs
     plain.epochs = 2;
     plain.weightAverageDecay = 0;
     EXPECT_THROW(train(plain), InputError);
+}
+
+namespace
+{
+    /** The loss column of epoch @p epoch in a run's history file. */
+    double historyLoss(const std::string &model, int epoch)
+    {
+        std::ifstream in(model + ".history.csv");
+        std::string line;
+        for (int i = 0; i <= epoch && std::getline(in, line); ++i)
+        {
+        }
+        std::stringstream row(line);
+        std::string field;
+        for (int c = 0; c < 5; ++c)
+            std::getline(row, field, ',');  // epoch, cpu, wall, lr, loss
+        return std::stod(field);
+    }
+
+    /** Mean probability the model gives the invalid actions at the start pose of every task. */
+    double invalidMassAtStarts(const Model &m, const data::Dataset &ds)
+    {
+        const auto geometry = std::make_shared<const search::SE2LatticeGeometry>(grid::Footprint::centauro(),
+                                                                                 ds.resolution, ds.numHeadings);
+        double mass = 0;
+        int n = 0;
+        for (const auto &env : ds.environments)
+        {
+            const search::SE2LatticeEnvironment lattice(env.map, geometry);
+            for (const auto &t : env.tasks)
+            {
+                data::WindowBatch w;
+                w.resize(m.config().mapSize, 1);
+                data::fillWindow(env.map, t.path.front(), t.goal, true, w, 0);
+                std::vector<float> logits;
+                m.logits(w, logits);
+                const auto p = torch::softmax(torch::tensor(logits), 0);
+                for (int a = 0; a < 10; ++a)
+                    if (!lattice.motionValid(t.path.front().x, t.path.front().y, t.path.front().h, a))
+                        mass += p[a].item<double>();
+                ++n;
+            }
+        }
+        return mass / n;
+    }
+}  // namespace
+
+// The invalid-action loss is cross-entropy + lambda (-log P(valid)): at (almost) frozen weights
+// and one batch, the epoch loss grows linearly in lambda from the plain cross-entropy; trained for
+// a few epochs it leaves less probability on the actions that would collide than imitation alone.
+TEST(TrainingSE2, InvalidActionLossIsMinusLogPValidAndLowersTheInvalidMass)
+{
+    double loss[3];
+    for (const int lambda : {0, 1, 2})
+    {
+        TrainOptions o = tinySe2Run("avinse2_invalid_" + std::to_string(lambda) + ".pt", 1, 64);  // one batch
+        o.learningRate = 1e-12;
+        o.invalidActionLossWeight = lambda;
+        train(o);
+        loss[lambda] = historyLoss(o.output, 1);
+        if (lambda == 1)
+        {
+            std::ifstream in(o.output + ".json");
+            const auto card = nlohmann::json::parse(in);
+            EXPECT_EQ(card["training"]["invalid_action_loss"], 1.0);
+        }
+    }
+    const double term = loss[1] - loss[0];
+    EXPECT_GT(term, 1e-3);  // an untrained network gives the colliding actions real probability
+    EXPECT_NEAR(loss[2] - loss[0], 2 * term, 1e-4 + 1e-3 * term);
+
+    const auto ds = data::loadDataset(se2Data());
+    double mass[2];
+    for (const int lambda : {0, 2})
+    {
+        TrainOptions o = tinySe2Run("avinse2_invalid_train_" + std::to_string(lambda) + ".pt", 15, 8);
+        o.invalidActionLossWeight = lambda;
+        o.validateEvery = 15;
+        train(o);
+        mass[lambda / 2] = invalidMassAtStarts(Model::load(o.output), ds);
+    }
+    std::cout << "[ invalid-action loss ] invalid mass at the starts: without " << mass[0] << ", with " << mass[1]
+              << std::endl;
+    EXPECT_LT(mass[1], 0.8 * mass[0]);
+
+    for (const double bad : {-1.0, std::nan(""), std::numeric_limits<double>::infinity()})
+    {
+        TrainOptions o = tinySe2Run("avinse2_invalid_bad.pt", 1, 8);
+        o.invalidActionLossWeight = bad;
+        try
+        {
+            train(o);
+            ADD_FAILURE() << bad << " accepted";
+        }
+        catch (const InputError &e)
+        {
+            EXPECT_NE(std::string(e.what()).find("--invalid-action-loss"), std::string::npos) << e.what();
+        }
+    }
 }

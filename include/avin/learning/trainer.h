@@ -46,6 +46,11 @@ namespace avin::learning
         /// Validation, the model file and hence the shipped model use the average; training goes
         /// on from the raw weights. Kept in the checkpoint. d in [0, 1).
         double weightAverageDecay{0};
+        /// Invalid-action loss (beyond the paper, 0 = off): adds lambda x (-log of the probability
+        /// the network gives the actions whose motion is valid from the sample's pose, by the
+        /// dataset's own move rule) to the cross-entropy: imitation alone only ever sees the
+        /// expert's action, this term also says which of the others would collide. lambda >= 0.
+        double invalidActionLossWeight{0};
     };
 
     struct TrainSummary
