@@ -489,3 +489,32 @@ TEST(Evaluation, ValidActionMaskingChoosesTheBestAllowedActionAndRemovesCollisio
         if (withMask.perTask[i].outcome == data::RolloutOutcome::Success)
             EXPECT_LE(withMask.perTask[i].steps, 2 * withMask.perTask[i].expertActions);
 }
+
+// The invalid-action loss in 2D follows the dataset's move rule: at (almost) frozen weights and one
+// batch it adds lambda (-log P(valid moves)) to the epoch loss, linearly in lambda.
+TEST(Training, InvalidActionLossIn2DIsLinearInItsWeight)
+{
+    const auto dir = tempDir();
+    double loss[3];
+    for (const int lambda : {0, 1, 3})
+    {
+        auto o = tinyOptions((dir / ("invalid2d_" + std::to_string(lambda) + ".pt")).string());
+        o.resume = false;
+        o.epochs = 1;
+        o.batchSize = 512;  // every training task in one batch
+        o.learningRate = 1e-12;
+        o.invalidActionLossWeight = lambda;
+        train(o);
+        std::ifstream history(o.output + ".history.csv");
+        std::string line, field;
+        std::getline(history, line);
+        std::getline(history, line);
+        std::stringstream row(line);
+        for (int c = 0; c < 5; ++c)
+            std::getline(row, field, ',');
+        loss[lambda == 3 ? 2 : lambda] = std::stod(field);
+    }
+    const double term = loss[1] - loss[0];
+    EXPECT_GT(term, 1e-3);
+    EXPECT_NEAR(loss[2] - loss[0], 3 * term, 1e-4 + 1e-3 * term);
+}
