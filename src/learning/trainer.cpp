@@ -16,9 +16,9 @@
 #include "avin/data/rollout.h"
 #include "avin/grid/atomic_file.h"
 #include "avin/grid/error.h"
+#include "avin/grid/footprint.h"
 #include "avin/grid/random.h"
 #include "avin/learning/evaluator.h"
-#include "avin/grid/footprint.h"
 #include "avin/search/grid2d.h"
 #include "avin/search/se2_lattice.h"
 #include "model_impl.h"
@@ -564,8 +564,13 @@ namespace avin::learning
                         se2 ? data::pathActions({p, q}, trainSet.kind, trainSet.numHeadings)[0]
                             : search::moveIndex2D(q.x - p.x, q.y - p.y);
                     if (invalidLoss)
+                    {
                         for (int a = 0; a < numActions; ++a)
                             validActions[static_cast<std::size_t>(b) * numActions + a] = actionValid(ref.env, p, a);
+                        // The expert's step counts as valid whatever the check says (it always is on
+                        // generated data), so no row is empty and the term stays finite.
+                        validActions[static_cast<std::size_t>(b) * numActions + labels[static_cast<std::size_t>(b)]] = 1;
+                    }
                 }
                 auto occ = occupancyTensor(batch, device), goal = goalTensor(batch, device);
                 auto y = torch::from_blob(labels.data(), {B}, torch::kInt64).to(device);
@@ -575,8 +580,7 @@ namespace avin::learning
                     logits, y, torch::nn::functional::CrossEntropyFuncOptions().weight(classWeights));
                 if (invalidLoss)
                 {
-                    // -log P(valid) = logsumexp(all logits) - logsumexp(valid logits); the expert's
-                    // action is valid, so every row has a finite second term.
+                    // -log P(valid) = logsumexp(all logits) - logsumexp(valid logits).
                     auto valid = torch::from_blob(validActions.data(), {B, numActions}, torch::kUInt8)
                                      .to(device)
                                      .to(torch::kBool);
