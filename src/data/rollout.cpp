@@ -115,16 +115,20 @@ namespace avin::data
         }
     }  // namespace
 
+    bool actionValid(const grid::OccupancyGrid &map, const Pose &robot, int action, const RolloutOptions &opt)
+    {
+        if (opt.se2 && !opt.motionValid)
+            throw Error("actionValid: SE(2) needs a motion validity check");
+        return opt.se2 ? opt.motionValid(map, robot, action) : moveValid2D(map, robot, action, opt.cornerCutting);
+    }
+
     void allowValidActions(const grid::OccupancyGrid &map, const Pose &robot, const RolloutOptions &opt,
                            WindowBatch &out, int b)
     {
-        if (opt.se2 && !opt.motionValid)
-            throw Error("allowValidActions: SE(2) needs a motion validity check");
         const int numActions = opt.se2 ? search::NUM_ACTIONS_SE2 : search::NUM_MOVES_2D;
         out.allowed.resize(static_cast<std::size_t>(out.batch) * numActions, 1);
         for (int a = 0; a < numActions; ++a)
-            out.allowed[static_cast<std::size_t>(b) * numActions + a] =
-                opt.se2 ? opt.motionValid(map, robot, a) : moveValid2D(map, robot, a, opt.cornerCutting);
+            out.allowed[static_cast<std::size_t>(b) * numActions + a] = actionValid(map, robot, a, opt);
     }
 
     std::vector<RolloutResult> rollout(const std::vector<RolloutTask> &tasks, const BatchPolicy &policy,
@@ -176,7 +180,7 @@ namespace avin::data
                         throw Error("rollout: policy returned action " + std::to_string(a) + " outside 0.." +
                                     std::to_string(numActions - 1));
                     const Pose cur = res.path.back();
-                    const bool ok = opt.se2 ? opt.motionValid(*t.map, cur, a) : moveValid2D(*t.map, cur, a, opt.cornerCutting);
+                    const bool ok = actionValid(*t.map, cur, a, opt);
                     ++res.steps;
                     if (!ok)
                     {

@@ -50,6 +50,15 @@ namespace avin::learning
         return "?";
     }
 
+    std::shared_ptr<const search::SE2LatticeGeometry> datasetLatticeGeometry(const data::Dataset &ds,
+                                                                             const std::string &source)
+    {
+        if (ds.footprint != "centauro")
+            throw InputError(source, "footprint", "unknown footprint '" + ds.footprint + "'");
+        return std::make_shared<const search::SE2LatticeGeometry>(grid::Footprint::centauro(), ds.resolution,
+                                                                  ds.numHeadings);
+    }
+
     std::vector<data::RolloutTask> rolloutTasks(const data::Dataset &ds, int maxEnvironments)
     {
         std::vector<data::RolloutTask> tasks;
@@ -99,10 +108,7 @@ namespace avin::learning
         std::map<const grid::OccupancyGrid *, std::unique_ptr<search::SE2LatticeEnvironment>> lattices;
         if (se2)
         {
-            if (ds.footprint != "centauro")
-                throw InputError("evaluate: dataset", "footprint", "unknown footprint '" + ds.footprint + "'");
-            const auto geometry = std::make_shared<const search::SE2LatticeGeometry>(grid::Footprint::centauro(),
-                                                                                     ds.resolution, ds.numHeadings);
+            const auto geometry = datasetLatticeGeometry(ds, "evaluate: dataset");
             for (const auto &t : tasks)
                 if (!lattices.count(t.map))
                     lattices[t.map] = std::make_unique<search::SE2LatticeEnvironment>(*t.map, geometry);

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -16,7 +17,6 @@
 #include "avin/data/rollout.h"
 #include "avin/grid/atomic_file.h"
 #include "avin/grid/error.h"
-#include "avin/grid/footprint.h"
 #include "avin/grid/random.h"
 #include "avin/learning/evaluator.h"
 #include "avin/search/grid2d.h"
@@ -302,29 +302,22 @@ namespace avin::learning
             weights[a] = counts[a] > 0 ? static_cast<float>(total / (numActions * counts[a])) : 1.0f;
         const auto classWeights = torch::tensor(weights).to(device);
 
-        // The invalid-action loss's move rule is the rollout's: the dataset's corner-cutting rule in
-        // 2D, the lattice's motions in SE(2) (one lattice per training map, built when first sampled).
+        // The invalid-action loss's move rule is the rollout's (data::allowValidActions): the
+        // dataset's corner-cutting rule in 2D, the lattice's motions in SE(2), one lattice per
+        // training map, built when first sampled.
         const bool invalidLoss = o.invalidActionLossWeight > 0;
-        std::vector<std::unique_ptr<search::SE2LatticeEnvironment>> lattices;
-        std::shared_ptr<const search::SE2LatticeGeometry> geometry;
+        data::RolloutOptions moveRule;
+        moveRule.se2 = se2;
+        moveRule.cornerCutting = trainSet.cornerCutting;
+        std::map<const grid::OccupancyGrid *, std::unique_ptr<search::SE2LatticeEnvironment>> lattices;
         if (invalidLoss && se2)
-        {
-            if (trainSet.footprint != "centauro")
-                throw InputError(o.trainSet, "footprint", "unknown footprint '" + trainSet.footprint + "'");
-            lattices.resize(trainSet.environments.size());
-            geometry = std::make_shared<const search::SE2LatticeGeometry>(grid::Footprint::centauro(),
-                                                                         trainSet.resolution, trainSet.numHeadings);
-        }
-        auto actionValid = [&](int env, const data::Pose &p, int a) {
-            const auto &map = trainSet.environments[static_cast<std::size_t>(env)].map;
-            if (!se2)
-                return search::moveValid2D([&map](int x, int y) { return map.occupied(x, y); }, p.x, p.y, a,
-                                           trainSet.cornerCutting);
-            auto &lattice = lattices[static_cast<std::size_t>(env)];
-            if (!lattice)
-                lattice = std::make_unique<search::SE2LatticeEnvironment>(map, geometry);
-            return lattice->motionValid(p.x, p.y, p.h, a);
-        };
+            moveRule.motionValid = [&lattices, geometry = datasetLatticeGeometry(trainSet, o.trainSet)](
+                                       const grid::OccupancyGrid &map, const data::Pose &p, int a) {
+                auto &lattice = lattices[&map];
+                if (!lattice)
+                    lattice = std::make_unique<search::SE2LatticeEnvironment>(map, geometry);
+                return lattice->motionValid(p.x, p.y, p.h, a);
+            };
 
         Model model = Model::create(o.network, o.seed);
         auto impl = model.impl();
@@ -434,7 +427,6 @@ namespace avin::learning
         const int S = o.network.mapSize;
         data::WindowBatch batch;
         std::vector<std::int64_t> labels;
-        std::vector<std::uint8_t> validActions;  // [B][numActions], for the invalid-action loss
         double samplesPerSec = 0;
         int epoch = startEpoch;
         double lastLoss = 0, lastAcc = 0;
@@ -546,8 +538,6 @@ namespace avin::learning
                 if (batch.batch != B || batch.size != S)
                     batch.resize(S, B);
                 labels.resize(static_cast<std::size_t>(B));
-                if (invalidLoss)
-                    validActions.assign(static_cast<std::size_t>(B) * numActions, 0);
                 for (int b = 0; b < B; ++b)
                 {
                     const TaskRef &ref = tasks[order[begin + static_cast<std::size_t>(b)]];
@@ -565,11 +555,10 @@ namespace avin::learning
                             : search::moveIndex2D(q.x - p.x, q.y - p.y);
                     if (invalidLoss)
                     {
-                        for (int a = 0; a < numActions; ++a)
-                            validActions[static_cast<std::size_t>(b) * numActions + a] = actionValid(ref.env, p, a);
+                        data::allowValidActions(env.map, p, moveRule, batch, b);
                         // The expert's step counts as valid whatever the check says (it always is on
                         // generated data), so no row is empty and the term stays finite.
-                        validActions[static_cast<std::size_t>(b) * numActions + labels[static_cast<std::size_t>(b)]] = 1;
+                        batch.allowed[static_cast<std::size_t>(b) * numActions + labels[static_cast<std::size_t>(b)]] = 1;
                     }
                 }
                 auto occ = occupancyTensor(batch, device), goal = goalTensor(batch, device);
@@ -581,7 +570,7 @@ namespace avin::learning
                 if (invalidLoss)
                 {
                     // -log P(valid) = logsumexp(all logits) - logsumexp(valid logits).
-                    auto valid = torch::from_blob(validActions.data(), {B, numActions}, torch::kUInt8)
+                    auto valid = torch::from_blob(batch.allowed.data(), {B, numActions}, torch::kUInt8)
                                      .to(device)
                                      .to(torch::kBool);
                     auto validOnly = logits.masked_fill(valid.logical_not(), -std::numeric_limits<float>::infinity());

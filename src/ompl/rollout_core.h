@@ -100,8 +100,8 @@ namespace avin::planning::detail
 
     /** Rolls @p model out from q.start: each step fills the robot-centred window (the goal, or the
      *  subgoal when the goal is outside the window and q.costToGo is given), runs Model::act at batch
-     *  1 (with q.validActionsOnly, masked to the valid motions), polls q.stop, and applies the action when q.motionValid accepts it. Stops on the goal,
-     *  an invalid motion, q.maxSteps actions, a revisited pose, no progress for q.stallSteps actions
+     *  1 (with q.validActionsOnly, masked to the valid motions), polls q.stop, and applies the action
+     *  when q.motionValid accepts it. Stops on the goal, an invalid motion, q.maxSteps actions, a revisited pose, no progress for q.stallSteps actions
      *  (when q.progress is set), or q.stop (see RolloutStop). The order of the checks after a move
      *  (goal, step limit, revisit) is data::rollout's; the stall check comes last.
      *  @throws avin::Error on an action outside the model's range. */

@@ -107,9 +107,13 @@ namespace avin::data
         std::function<bool(const grid::OccupancyGrid &, const Pose &, int action)> motionValid;
     };
 
+    /** Whether @p action from @p robot is a valid motion under @p options: SE(2) options.motionValid,
+     *  2D the grid move rule with options.cornerCutting (cells outside the map are occupied). The
+     *  rollout's collision test. */
+    bool actionValid(const grid::OccupancyGrid &map, const Pose &robot, int action, const RolloutOptions &options);
+
     /** Sets slot b's row of out.allowed (sized for out.batch windows, other rows allowed) to the
-     *  actions whose motion from @p robot is valid under @p options (SE(2): options.motionValid;
-     *  2D: the grid move rule with options.cornerCutting). */
+     *  actions that are actionValid from @p robot. */
     void allowValidActions(const grid::OccupancyGrid &map, const Pose &robot, const RolloutOptions &options,
                            WindowBatch &out, int b);
 

@@ -1,11 +1,17 @@
 #pragma once
 // Evaluation of a trained network on a task set: the paper's metrics.
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "avin/data/dataset.h"
 #include "avin/learning/network_config.h"
 #include "avin/data/rollout.h"
+
+namespace avin::search
+{
+    class SE2LatticeGeometry;
+}  // namespace avin::search
 
 namespace avin::learning
 {
@@ -66,6 +72,11 @@ namespace avin::learning
          *  timing and the first action of the accuracy. Off = the paper's protocol. */
         bool validActionsOnly{false};
     };
+
+    /** The SE(2) lattice geometry of an SE(2) dataset (its footprint, cell size and headings), for
+     *  the rollout's motion checks. Throws avin::InputError naming @p source for an unknown footprint. */
+    std::shared_ptr<const search::SE2LatticeGeometry> datasetLatticeGeometry(const data::Dataset &ds,
+                                                                             const std::string &source);
 
     /** Tasks of a dataset as rollout tasks (maxSteps = 2 x expert actions). */
     std::vector<data::RolloutTask> rolloutTasks(const data::Dataset &ds, int maxEnvironments = 0);
