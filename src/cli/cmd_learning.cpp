@@ -1,4 +1,4 @@
-// avin train / avin eval: the learning layer's tools (built only with LibTorch).
+// avin train / avin eval / avin dagger: the learning layer's tools (built only with LibTorch).
 #ifdef AVIN_HAVE_LEARNING
 #include <cstdio>
 #include <fstream>
@@ -10,6 +10,7 @@
 #include "avin/data/dataset.h"
 #include "avin/grid/atomic_file.h"
 #include "avin/grid/error.h"
+#include "avin/learning/dagger.h"
 #include "avin/learning/evaluator.h"
 #include "avin/learning/model.h"
 #include "avin/learning/trainer.h"
@@ -217,6 +218,55 @@ namespace avin::cli
                 writeFileAtomic(o->json, out.dump(2) + "\n");
             if (!o->tasksCsv.empty())
                 writeFileAtomic(o->tasksCsv, csv.str());
+        });
+    }
+
+    void addDaggerCommand(CLI::App &app)
+    {
+        struct Opts
+        {
+            std::string model, dataset, output;
+            learning::DaggerOptions d;
+            bool progress = false;
+        };
+        auto o = std::make_shared<Opts>();
+        auto *cmd = app.add_subcommand(
+            "dagger", "Dataset aggregation (beyond the paper): the expert relabels poses the model's rollouts reach");
+        cmd->footer("Rolls the model out on every task of --data (the paper's protocol). For each failed or suboptimal\n"
+                    "rollout, up to --states-per-task poses (where it ended, then poses off the expert's path) become\n"
+                    "new tasks: the same map and goal, the expert's optimal path from that pose. Writes the input's\n"
+                    "environments followed by the new ones; train on the output with avin train --train.");
+        cmd->add_option("--model", o->model, "model file")->required();
+        cmd->add_option("--data", o->dataset, "dataset to roll out on (.avds; a training set)")->required();
+        cmd->add_option("--out", o->output, "dataset to write (.avds)")->required();
+        cmd->add_option("--states-per-task", o->d.statesPerTask, "new tasks per failed or suboptimal rollout")
+            ->capture_default_str();
+        cmd->add_option("--max-envs", o->d.maxEnvironments, "roll out on the first N environments only (0 = all)")
+            ->capture_default_str();
+        cmd->add_option("--seed", o->d.seed, "seed of the draw of off-path poses")->capture_default_str();
+        cmd->add_option("--threads", o->d.threads, "intra-op threads")->capture_default_str();
+        cmd->add_flag("--only-new", [o](std::int64_t) { o->d.keepOriginal = false; },
+                      "write only the new environments, not the input's");
+        cmd->add_flag("--progress", o->progress, "a progress line on stderr even when it is not a terminal");
+        cmd->callback([o]() {
+            if (o->output == o->dataset)
+                throw InputError("--out", "", "must differ from --data (" + o->dataset + ")");
+            const auto ds = data::loadDataset(o->dataset);
+            const auto model = learning::Model::load(o->model);
+            const bool draw = o->progress || stderrIsTerminal();
+            if (draw)
+                o->d.progress = [](std::size_t done, std::size_t total) {
+                    std::fprintf(stderr, "\r  rolled out %zu / %zu tasks   ", done, total);
+                };
+            learning::DaggerSummary s;
+            const auto out = learning::aggregateExpertStates(model, ds, o->d, &s);
+            if (draw)
+                std::fprintf(stderr, "\n");
+            data::saveDataset(out, o->output);
+            std::printf("%zu rollouts: %zu failed, %zu suboptimal; %zu poses added as new tasks (%zu unreachable, "
+                        "skipped); %s: %zu environments, %zu tasks\n",
+                        s.rollouts, s.failed, s.suboptimal, s.statesAdded, s.unreachable, o->output.c_str(),
+                        out.environments.size(), out.numTasks());
         });
     }
 }  // namespace avin::cli

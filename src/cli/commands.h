@@ -11,6 +11,7 @@ namespace avin::cli
 #ifdef AVIN_HAVE_LEARNING
     void addTrainCommand(CLI::App &app);
     void addEvalCommand(CLI::App &app);
+    void addDaggerCommand(CLI::App &app);
     void addCalibrateCommand(CLI::App &app);
 #endif
 

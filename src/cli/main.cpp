@@ -23,6 +23,7 @@ int main(int argc, char **argv)
 #ifdef AVIN_HAVE_LEARNING
     avin::cli::addTrainCommand(app);
     avin::cli::addEvalCommand(app);
+    avin::cli::addDaggerCommand(app);
     avin::cli::addCalibrateCommand(app);
 #endif
     try

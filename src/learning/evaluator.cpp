@@ -59,6 +59,28 @@ namespace avin::learning
                                                                   ds.numHeadings);
     }
 
+    data::RolloutOptions datasetRolloutOptions(const data::Dataset &ds, const std::vector<data::RolloutTask> &tasks,
+                                               int windowSize, MapLattices &lattices, const std::string &source)
+    {
+        data::RolloutOptions ro;
+        ro.windowSize = windowSize;
+        ro.cornerCutting = ds.cornerCutting;
+        if (ds.kind != data::DatasetKind::SE2)
+            return ro;
+        // The same motion checks as the expert's.
+        const auto geometry = datasetLatticeGeometry(ds, source);
+        for (const auto &t : tasks)
+            if (!lattices.count(t.map))
+                lattices[t.map] = std::make_unique<search::SE2LatticeEnvironment>(*t.map, geometry);
+        ro.se2 = true;
+        ro.numHeadings = ds.numHeadings;
+        ro.turnCost = geometry->turnCost();
+        ro.motionValid = [&lattices](const grid::OccupancyGrid &map, const data::Pose &p, int action) {
+            return lattices.at(&map)->motionValid(p.x, p.y, p.h, action);
+        };
+        return ro;
+    }
+
     std::vector<data::RolloutTask> rolloutTasks(const data::Dataset &ds, int maxEnvironments)
     {
         std::vector<data::RolloutTask> tasks;
@@ -99,26 +121,10 @@ namespace avin::learning
         m.tasks = tasks.size();
         if (tasks.empty())
             return m;
-        data::RolloutOptions ro;
-        ro.windowSize = model.config().mapSize;
+        MapLattices lattices;
+        auto ro = datasetRolloutOptions(ds, tasks, model.config().mapSize, lattices, "evaluate: dataset");
         ro.maxBatch = opt.maxBatch;
-        ro.cornerCutting = ds.cornerCutting;
         ro.validActionsOnly = opt.validActionsOnly;
-        // SE(2): the lattice of each environment's map (the same motion checks as the expert's).
-        std::map<const grid::OccupancyGrid *, std::unique_ptr<search::SE2LatticeEnvironment>> lattices;
-        if (se2)
-        {
-            const auto geometry = datasetLatticeGeometry(ds, "evaluate: dataset");
-            for (const auto &t : tasks)
-                if (!lattices.count(t.map))
-                    lattices[t.map] = std::make_unique<search::SE2LatticeEnvironment>(*t.map, geometry);
-            ro.se2 = true;
-            ro.numHeadings = ds.numHeadings;
-            ro.turnCost = geometry->turnCost();
-            ro.motionValid = [&lattices](const grid::OccupancyGrid &map, const data::Pose &p, int action) {
-                return lattices.at(&map)->motionValid(p.x, p.y, p.h, action);
-            };
-        }
 
         // Accuracy: the network's first action from the start against the expert's, full paths.
         std::size_t correct = 0;

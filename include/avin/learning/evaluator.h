@@ -1,5 +1,6 @@
 #pragma once
 // Evaluation of a trained network on a task set: the paper's metrics.
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -7,11 +8,7 @@
 #include "avin/data/dataset.h"
 #include "avin/learning/network_config.h"
 #include "avin/data/rollout.h"
-
-namespace avin::search
-{
-    class SE2LatticeGeometry;
-}  // namespace avin::search
+#include "avin/search/se2_lattice.h"
 
 namespace avin::learning
 {
@@ -77,6 +74,15 @@ namespace avin::learning
      *  the rollout's motion checks. Throws avin::InputError naming @p source for an unknown footprint. */
     std::shared_ptr<const search::SE2LatticeGeometry> datasetLatticeGeometry(const data::Dataset &ds,
                                                                              const std::string &source);
+
+    /** SE(2) lattices of a dataset's maps, one per map (keyed by the map's address). */
+    using MapLattices = std::map<const grid::OccupancyGrid *, std::unique_ptr<search::SE2LatticeEnvironment>>;
+
+    /** Rollout options for @p tasks of @p ds in a @p windowSize window under the world's rules: the
+     *  2D move rule (corner cutting), or for SE(2) the motion checks of a lattice of each task's map,
+     *  built into @p lattices, which must outlive the options. @p source names the dataset in errors. */
+    data::RolloutOptions datasetRolloutOptions(const data::Dataset &ds, const std::vector<data::RolloutTask> &tasks,
+                                               int windowSize, MapLattices &lattices, const std::string &source);
 
     /** Tasks of a dataset as rollout tasks (maxSteps = 2 x expert actions). */
     std::vector<data::RolloutTask> rolloutTasks(const data::Dataset &ds, int maxEnvironments = 0);
