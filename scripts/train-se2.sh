@@ -12,10 +12,10 @@
 #                  the weights (decay 0.999 per step, ~3.7 epochs) for validation and the model file;
 #                  first cycle 44 epochs from lr 0.00069, where the first run stood in its second cycle
 #                  (models/avinse2_se2_32_context.pt)
-#   RUN=invalid    the shipped model (default): from the context run's best epoch (35), adding the
+#   RUN=invalid    from the context run's best epoch (35), adding the
 #                  invalid-action loss (--invalid-action-loss 1: -log P(valid actions) at every
 #                  sample's pose, beyond the paper), averaging as before, a 24-epoch cosine from lr
-#                  0.0003 (models/avinse2_se2_32.pt)
+#                  0.0003 (models/avinse2_se2_32_invalid.pt; the shipped model of 2026-12-14 04:00)
 #   RUN=control    the same as RUN=invalid without the invalid-action loss: its matched control
 #                  (models/avinse2_se2_32_control.pt)
 #   RUN=dagger     dataset aggregation (beyond the paper): the invalid-action model (epoch 20) is rolled
@@ -26,7 +26,8 @@
 #   RUN=dagger2    the second aggregation: that model's best epoch rolled out on the training set (the
 #                  first 5000 environments of the first aggregate), up to two relabelled poses per failed
 #                  or suboptimal rollout added to the first aggregate ($DATA/se2_32_train_dagger2.avds);
-#                  fine-tuned from it, a 12-epoch cosine from lr 0.0003 (models/avinse2_se2_32_dagger2.pt)
+#                  fine-tuned from it, a 12-epoch cosine from lr 0.0003: the shipped model (default;
+#                  models/avinse2_se2_32.pt)
 # Budgets: CPU_BUDGET_MIN counts the stage's own CPU only; the earlier stages' are in their cards.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -35,7 +36,7 @@ SIZE=${SIZE:-32}
 AVIN=${AVIN:-build/src/avin}
 DATA=${DATA:-data}
 THREADS=${THREADS:-2}
-RUN=${RUN:-invalid}
+RUN=${RUN:-dagger2}
 [ -f "$DATA/se2_${SIZE}_train.avds" ] || "$AVIN" generate --kind se2 --size "$SIZE" --seed 1 --out "$DATA"
 export OMP_WAIT_POLICY=PASSIVE
 # LibTorch's BLAS (OpenBLAS) would start its own spinning thread beside the intra-op threads (CPU
@@ -81,7 +82,7 @@ plus up to 2 expert-relabelled poses of each failed or suboptimal rollout of tha
 --seed 1), invalid-action loss weight 1 (RUN=dagger)."
 fi
 if [ "$RUN" = dagger2 ]; then
-  exec "$AVIN" train "${common[@]}" --out "models/avinse2_se2_${SIZE}_dagger2.pt" --footprint-context true \
+  exec "$AVIN" train "${common[@]}" --out "models/avinse2_se2_${SIZE}.pt" --footprint-context true \
     --init-weights "models/avinse2_se2_${SIZE}_dagger.pt" --lr 0.0003 --cycle-epochs 12 --weight-average 0.999 \
     --invalid-action-loss 1 --seed 5 --card-note "$DATA_NOTE Fine-tuned from \
 models/avinse2_se2_${SIZE}_dagger.pt (the first aggregation's run; see its card) on $TRAIN: the first aggregate plus up \
@@ -89,7 +90,7 @@ to 2 expert-relabelled poses of each failed or suboptimal rollout of that model 
 --max-envs 5000 --states-per-task 2 --seed 2), invalid-action loss weight 1 (RUN=dagger2)."
 fi
 case "$RUN" in
-  invalid) OUT="models/avinse2_se2_${SIZE}.pt"; LAMBDA=1 ;;
+  invalid) OUT="models/avinse2_se2_${SIZE}_invalid.pt"; LAMBDA=1 ;;
   control) OUT="models/avinse2_se2_${SIZE}_control.pt"; LAMBDA=0 ;;
   *) echo "train-se2.sh: RUN must be nocontext, context, invalid, control, dagger or dagger2, got '$RUN'" >&2; exit 2 ;;
 esac
