@@ -59,9 +59,7 @@ namespace avin::learning
                 chosen.push_back(offPath[k]);
                 offPath.erase(offPath.begin() + static_cast<std::ptrdiff_t>(k));
             }
-            if (static_cast<int>(chosen.size()) > count)
-                chosen.resize(static_cast<std::size_t>(count));
-            return chosen;
+            return chosen;  // at most count: the caller asks for count >= 1
         }
     }  // namespace
 
@@ -80,16 +78,9 @@ namespace avin::learning
         Model::setThreads(o.threads);
         const bool se2 = ds.kind == data::DatasetKind::SE2;
 
-        data::Dataset out;
-        out.kind = ds.kind;
-        out.size = ds.size;
-        out.numHeadings = ds.numHeadings;
-        out.resolution = ds.resolution;
-        out.seed = ds.seed;
-        out.footprint = ds.footprint;
-        out.cornerCutting = ds.cornerCutting;
-        if (o.keepOriginal)
-            out.environments = ds.environments;
+        data::Dataset out = ds;  // the header, and the input's environments unless only new ones are wanted
+        if (!o.keepOriginal)
+            out.environments.clear();
 
         DaggerSummary sum;
         const std::size_t nEnv = o.maxEnvironments > 0 ? std::min<std::size_t>(ds.environments.size(), o.maxEnvironments)
@@ -106,14 +97,7 @@ namespace avin::learning
             for (std::size_t e = begin; e < end; ++e)
                 for (std::size_t k = 0; k < ds.environments[e].tasks.size(); ++k)
                 {
-                    const auto &t = ds.environments[e].tasks[k];
-                    data::RolloutTask r;
-                    r.map = &ds.environments[e].map;
-                    r.start = t.path.front();
-                    r.goal = t.goal;
-                    r.maxSteps = 2 * static_cast<int>(t.path.size() - 1);
-                    r.optimalCost = t.cost;
-                    tasks.push_back(r);
+                    tasks.push_back(rolloutTask(ds.environments[e], ds.environments[e].tasks[k]));
                     refs.emplace_back(e, k);
                 }
             MapLattices lattices;

@@ -81,6 +81,17 @@ namespace avin::learning
         return ro;
     }
 
+    data::RolloutTask rolloutTask(const data::Environment &env, const data::Task &t)
+    {
+        data::RolloutTask r;
+        r.map = &env.map;
+        r.start = t.path.empty() ? env.start : t.path.front();
+        r.goal = t.goal;
+        r.maxSteps = 2 * static_cast<int>(t.path.size() - 1);
+        r.optimalCost = t.cost;
+        return r;
+    }
+
     std::vector<data::RolloutTask> rolloutTasks(const data::Dataset &ds, int maxEnvironments)
     {
         std::vector<data::RolloutTask> tasks;
@@ -88,15 +99,7 @@ namespace avin::learning
                                                   : ds.environments.size();
         for (std::size_t e = 0; e < n; ++e)
             for (const auto &t : ds.environments[e].tasks)
-            {
-                data::RolloutTask r;
-                r.map = &ds.environments[e].map;
-                r.start = t.path.empty() ? ds.environments[e].start : t.path.front();
-                r.goal = t.goal;
-                r.maxSteps = 2 * static_cast<int>(t.path.size() - 1);
-                r.optimalCost = t.cost;
-                tasks.push_back(r);
-            }
+                tasks.push_back(rolloutTask(ds.environments[e], t));
         return tasks;
     }
 

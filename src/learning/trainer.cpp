@@ -9,7 +9,6 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -309,7 +308,7 @@ namespace avin::learning
         data::RolloutOptions moveRule;
         moveRule.se2 = se2;
         moveRule.cornerCutting = trainSet.cornerCutting;
-        std::map<const grid::OccupancyGrid *, std::unique_ptr<search::SE2LatticeEnvironment>> lattices;
+        MapLattices lattices;
         if (invalidLoss && se2)
             moveRule.motionValid = [&lattices, geometry = datasetLatticeGeometry(trainSet, o.trainSet)](
                                        const grid::OccupancyGrid &map, const data::Pose &p, int a) {

@@ -87,7 +87,7 @@ namespace
         const auto ro = datasetRolloutOptions(ds, tasks, model.config().mapSize, lattices, "test");
         const auto results = data::rollout(tasks, model.policy(), ro);
         std::size_t failed = 0, suboptimal = 0;
-        // (environment of the rollout's map, goal) -> poses of failed / suboptimal rollouts; ends of the failed ones.
+        // The failed and suboptimal rollouts by environment, and where each failed one ended.
         std::multimap<std::size_t, std::size_t> byEnv;  // environment -> rollout index
         std::vector<std::pair<std::size_t, data::Pose>> failedEnds;
         std::size_t i = 0;

@@ -84,7 +84,10 @@ namespace avin::learning
     data::RolloutOptions datasetRolloutOptions(const data::Dataset &ds, const std::vector<data::RolloutTask> &tasks,
                                                int windowSize, MapLattices &lattices, const std::string &source);
 
-    /** Tasks of a dataset as rollout tasks (maxSteps = 2 x expert actions). */
+    /** Task @p t of environment @p env as a rollout task (maxSteps = 2 x expert actions). */
+    data::RolloutTask rolloutTask(const data::Environment &env, const data::Task &t);
+
+    /** Tasks of a dataset as rollout tasks (rolloutTask of each). */
     std::vector<data::RolloutTask> rolloutTasks(const data::Dataset &ds, int maxEnvironments = 0);
 
     /** Throws avin::InputError (naming @p source) unless the dataset fits the network: 2D datasets
