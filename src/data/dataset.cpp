@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -16,6 +17,7 @@
 #include "avin/grid/atomic_file.h"
 #include "avin/grid/error.h"
 #include "avin/grid/generators.h"
+#include "avin/grid/input_file.h"
 #include "avin/grid/random.h"
 #include "avin/search/astar.h"
 #include "avin/search/grid2d.h"
@@ -54,6 +56,15 @@ namespace avin::data
         for (const auto &e : environments)
             n += e.tasks.size();
         return n;
+    }
+
+    std::string Dataset::identity() const
+    {
+        char sum[17];
+        std::snprintf(sum, sizeof sum, "%016llx", static_cast<unsigned long long>(checksum));
+        return std::string("kind=") + kindName(kind) + " size=" + std::to_string(size) +
+               " corner_cutting=" + (cornerCutting ? "1" : "0") + " seed=" + std::to_string(seed) +
+               " environments=" + std::to_string(environments.size()) + " checksum=" + sum;
     }
 
     namespace
@@ -277,6 +288,9 @@ namespace avin::data
         /// Header flags (the u16 after numHeadings; files written before the flag had 0 there).
         constexpr std::uint16_t FLAG_CORNER_CUTTING = 1;
         constexpr std::uint64_t MAX_ENVIRONMENTS = 10'000'000;
+        // Larger than any set this project generates (the SE(2) aggregate is ~0.5 GB); the bound
+        // stops a device or a mistaken path from being read into memory.
+        constexpr std::uintmax_t MAX_DATASET_BYTES = std::uintmax_t(8) << 30;
 
         std::uint64_t fnv1a(const char *p, std::size_t n)
         {
@@ -423,10 +437,7 @@ namespace avin::data
 
     Dataset loadDataset(const std::string &path)
     {
-        std::ifstream in(path, std::ios::binary);
-        if (!in)
-            throw InputError(path, "", "cannot open dataset file");
-        std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        const std::string data = readInputFile(path, "dataset file", MAX_DATASET_BYTES);
         if (data.size() < 8 || std::memcmp(data.data(), MAGIC, 8) != 0)
             throw InputError(path, "magic", "not an AVIN dataset file (expected 'AVINDATA' header)");
         if (data.size() < 8 + 8)
@@ -443,6 +454,7 @@ namespace avin::data
         if (fnv1a(data.data(), bodyEnd) != stored)
             throw InputError(path, "checksum", "checksum mismatch: the file is corrupted or truncated");
         Dataset ds;
+        ds.checksum = stored;
         const auto kind = r.get<std::uint8_t>("kind");
         if (kind < 1 || kind > 3)
             r.fail("kind", "unknown dataset kind " + std::to_string(kind));

@@ -8,6 +8,7 @@
 
 #include "avin/grid/atomic_file.h"
 #include "avin/grid/error.h"
+#include "avin/grid/input_file.h"
 
 namespace avin::grid
 {
@@ -15,6 +16,15 @@ namespace avin::grid
     {
         constexpr double MAX_FOOTPRINT_EXTENT_M = 100.0;  // anything larger is a units mistake
         constexpr std::size_t MAX_WHEELS = 64;
+        constexpr std::uintmax_t MAX_FOOTPRINT_BYTES = 1u << 20;
+
+        /** A scalar's text; a list or mapping where a name belongs is an InputError, not a YAML exception. */
+        std::string scalarText(const YAML::Node &node, const std::string &path, const std::string &field)
+        {
+            if (!node.IsScalar())
+                throw InputError(path, field, "expected a plain name, found a list or mapping");
+            return node.Scalar();
+        }
 
         double readNumber(const YAML::Node &node, const std::string &path, const std::string &field)
         {
@@ -52,29 +62,26 @@ namespace avin::grid
     Footprint Footprint::loadYaml(const std::string &path)
     {
         YAML::Node root;
+        const std::string text = readInputFile(path, "footprint file", MAX_FOOTPRINT_BYTES);
         try
         {
-            root = YAML::LoadFile(path);
-        }
-        catch (const YAML::BadFile &)
-        {
-            throw InputError(path, "", "cannot open footprint file");
+            root = YAML::Load(text);
         }
         catch (const YAML::Exception &e)
         {
-            throw InputError(path, "line " + std::to_string(e.mark.line + 1), std::string("YAML error: ") + e.msg);
+            throw InputError(path, "line " + std::to_string(e.mark.line + 1), "YAML error: " + printableText(e.msg));
         }
         if (!root.IsMap())
             throw InputError(path, "", "footprint file must be a YAML mapping with 'wheels'");
         for (const auto &kv : root)
         {
-            const std::string key = kv.first.as<std::string>();
+            const std::string key = scalarText(kv.first, path, "key");
             if (key != "name" && key != "wheels")
-                throw InputError(path, key, "unknown key (expected name, wheels)");
+                throw InputError(path, "", "unknown key " + quotedName(key) + " (expected name, wheels)");
         }
         std::string name = "footprint";
         if (root["name"])
-            name = root["name"].as<std::string>();
+            name = scalarText(root["name"], path, "name");
         const YAML::Node wheels = root["wheels"];
         if (!wheels || !wheels.IsSequence() || wheels.size() == 0)
             throw InputError(path, "wheels", "must be a non-empty list of boxes");
@@ -89,9 +96,9 @@ namespace avin::grid
                 throw InputError(path, f, "must be a mapping {x, y, yaw, length, width}");
             for (const auto &kv : w)
             {
-                const std::string key = kv.first.as<std::string>();
+                const std::string key = scalarText(kv.first, path, f + " key");
                 if (key != "x" && key != "y" && key != "yaw" && key != "length" && key != "width")
-                    throw InputError(path, f + "." + key, "unknown key (expected x, y, yaw, length, width)");
+                    throw InputError(path, f, "unknown key " + quotedName(key) + " (expected x, y, yaw, length, width)");
             }
             WheelBox b;
             b.x = readNumber(w["x"], path, f + ".x");

@@ -17,6 +17,7 @@
 
 #include "avin/grid/atomic_file.h"
 #include "avin/grid/error.h"
+#include "avin/grid/input_file.h"
 
 // stb_image, compiled privately into this file (static functions), PNG only and from memory only:
 // we read and size-check files ourselves and keep the decoder's attack surface small.
@@ -69,48 +70,6 @@ namespace avin::grid
             if (s.size() > n)
                 out += "...";
             return out + "'";
-        }
-
-        /** @p s with non-printable bytes escaped, at most 200 characters. */
-        std::string printable(const std::string &s)
-        {
-            std::string out;
-            for (std::size_t i = 0; i < s.size() && out.size() < 200; ++i)
-            {
-                const auto c = static_cast<unsigned char>(s[i]);
-                if (c >= 0x20 && c < 0x7f)
-                    out += static_cast<char>(c);
-                else
-                    out += '?';
-            }
-            return out;
-        }
-
-        /** Whole file as bytes; rejects missing files, non-regular files (directories, devices,
-         *  FIFOs that could block or never end) and files above @p maxBytes. */
-        std::string readFileLimited(const std::string &path, std::uintmax_t maxBytes)
-        {
-            std::error_code ec;
-            const fs::file_status st = fs::status(path, ec);
-            if (ec || !fs::exists(st))
-                throw InputError(path, "", "file not found");
-            if (!fs::is_regular_file(st))
-                throw InputError(path, "", "not a regular file");
-            const std::uintmax_t size = fs::file_size(path, ec);
-            if (ec)
-                throw InputError(path, "", "cannot determine the file size: " + ec.message());
-            if (size > maxBytes)
-                throw InputError(path, "",
-                                 "file is " + std::to_string(size) + " bytes, more than the limit of " +
-                                     std::to_string(maxBytes) + " bytes for this kind of file");
-            std::ifstream in(path, std::ios::binary);
-            if (!in)
-                throw InputError(path, "", "cannot open the file for reading");
-            std::string bytes(static_cast<std::size_t>(size), '\0');
-            in.read(bytes.data(), static_cast<std::streamsize>(size));
-            // The file may have shrunk since file_size(); keep what was actually read.
-            bytes.resize(static_cast<std::size_t>(in.gcount()));
-            return bytes;
         }
 
         /** The whole of @p s as a number (int or double); a leading '+' is allowed. */
@@ -419,6 +378,13 @@ namespace avin::grid
             }
         }
 
+        /** stb's reason for its last failure; stb may return NULL (e.g. a zlib stream with block type 3). */
+        std::string stbReason()
+        {
+            const char *reason = stbi_failure_reason();
+            return reason ? printableText(reason) : std::string("corrupt image data");
+        }
+
         OccupancyGrid parsePng(const std::string &bytes, const std::string &source, const PixelRule &rule,
                                double resolution, double originX, double originY)
         {
@@ -427,7 +393,7 @@ namespace avin::grid
             int w = 0, h = 0, comp = 0;
             if (!stbi_info_from_memory(data, len, &w, &h, &comp))
                 throw InputError(source, "PNG header",
-                                 std::string("cannot read the PNG: ") + stbi_failure_reason());
+                                 "cannot read the PNG: " + stbReason());
             checkSize(source, "PNG header", w, h, "PNG");
             // Grey (+alpha) keeps the grey channel, RGB(A) keeps the colour channels: alpha is ignored.
             const int channels = comp <= 2 ? 1 : 3;
@@ -437,7 +403,7 @@ namespace avin::grid
             void *pixels = sixteen ? static_cast<void *>(stbi_load_16_from_memory(data, len, &w2, &h2, &comp2, channels))
                                    : static_cast<void *>(stbi_load_from_memory(data, len, &w2, &h2, &comp2, channels));
             if (!pixels)
-                throw InputError(source, "PNG data", std::string("cannot decode the PNG: ") + stbi_failure_reason());
+                throw InputError(source, "PNG data", "cannot decode the PNG: " + stbReason());
             if (w2 != w || h2 != h)
             {
                 stbi_image_free(pixels);
@@ -456,7 +422,7 @@ namespace avin::grid
         OccupancyGrid loadImage(const std::string &path, const PixelRule &rule, double resolution, double originX,
                                 double originY)
         {
-            const std::string bytes = readFileLimited(path, MAX_IMAGE_BYTES);
+            const std::string bytes = readInputFile(path, "map image", MAX_IMAGE_BYTES);
             if (bytes.empty())
                 throw InputError(path, "", "empty file (expected a PGM or PNG image)");
             static const char pngMagic[] = "\x89PNG\r\n\x1a\n";
@@ -469,8 +435,7 @@ namespace avin::grid
                                  std::string("unsupported Netpbm format P") + bytes[1] +
                                      " (bad magic: only P5 and P2 greyscale PGM are supported)");
             throw InputError(path, "",
-                             "unrecognised image format (bad magic " + snippet(std::string_view(bytes).substr(0, 8)) +
-                                 "; expected a PGM 'P5'/'P2' or a PNG)");
+                             "unrecognised image format (bad magic: expected a PGM 'P5'/'P2' or a PNG)");
         }
 
         // ------------------------------------------------------------------------------------
@@ -508,7 +473,7 @@ namespace avin::grid
             if (dynamic_cast<const YAML::DeepRecursion *>(&e))
                 return InputError(source, where, "invalid YAML: nesting too deep");
             // The parser's message may quote raw bytes of the input.
-            return InputError(source, where, "invalid YAML: " + printable(e.msg));
+            return InputError(source, where, "invalid YAML: " + printableText(e.msg));
         }
 
         std::string dirOf(const std::string &path)
@@ -653,7 +618,7 @@ namespace avin::grid
 
     OccupancyGrid loadMapServer(const std::string &yamlPath)
     {
-        const std::string text = readFileLimited(yamlPath, MAX_YAML_BYTES);
+        const std::string text = readInputFile(yamlPath, "map YAML file", MAX_YAML_BYTES);
         if (std::all_of(text.begin(), text.end(), [](char c) { return std::isspace(static_cast<unsigned char>(c)); }))
             throw InputError(yamlPath, "", "empty file (expected map_server keys image, resolution, origin, ...)");
         YAML::Node root;
@@ -682,11 +647,11 @@ namespace avin::grid
                 const std::string key = kv.first.Scalar();
                 if (!known.count(key))
                     throw InputError(yamlPath, markWhere(kv.first),
-                                     "unknown key " + snippet(key) +
+                                     "unknown key " + quotedName(key) +
                                          " (known: image, resolution, origin, negate, occupied_thresh, free_thresh, "
                                          "mode)");
                 if (!seen.insert(key).second)
-                    throw InputError(yamlPath, markWhere(kv.first), "duplicate key '" + key + "'");
+                    throw InputError(yamlPath, markWhere(kv.first), "duplicate key " + quotedName(key));
             }
             for (const char *key : {"image", "resolution", "origin", "occupied_thresh", "free_thresh"})
                 if (!seen.count(key))
@@ -814,7 +779,7 @@ namespace avin::grid
 
     OccupancyGrid loadMovingAIMap(const std::string &path)
     {
-        const std::string text = readFileLimited(path, MAX_TEXT_MAP_BYTES);
+        const std::string text = readInputFile(path, "MovingAI map", MAX_TEXT_MAP_BYTES);
         if (text.empty())
             throw InputError(path, "", "empty file (expected a MovingAI map starting with 'type octile')");
         LineReader lines(text);
@@ -849,9 +814,13 @@ namespace avin::grid
                 dst = v;
             }
             else
+            {
+                // Before 'type octile' the file may be anything (a secret, a binary): quote none of it.
+                const std::string quoted = haveType ? " " + snippet(line) : std::string();
                 throw InputError(path, where,
-                                 "unexpected header line " + snippet(line) +
+                                 "unexpected header line" + quoted +
                                      " (expected 'type octile', 'height H', 'width W' or 'map')");
+            }
         }
         if (!haveType)
             throw InputError(path, "", "missing 'type octile' header line");
@@ -917,7 +886,7 @@ namespace avin::grid
 
     std::vector<ScenarioEntry> loadMovingAIScen(const std::string &path)
     {
-        const std::string text = readFileLimited(path, MAX_SCEN_BYTES);
+        const std::string text = readInputFile(path, "MovingAI scenario file", MAX_SCEN_BYTES);
         LineReader lines(text);
         std::string_view line;
         if (!lines.next(line))
@@ -925,7 +894,7 @@ namespace avin::grid
         {
             const std::vector<std::string_view> f = splitFields(line);
             if (f.size() != 2 || f[0] != "version" || (f[1] != "1" && f[1] != "1.0"))
-                throw InputError(path, "line 1", "expected 'version 1' or 'version 1.0', found " + snippet(line));
+                throw InputError(path, "line 1", "expected 'version 1' or 'version 1.0' (not a MovingAI scenario file)");
         }
         static const char *names[9] = {"bucket", "map",    "map width", "map height",    "start x",
                                        "start y", "goal x", "goal y",    "optimal length"};

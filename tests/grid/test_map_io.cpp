@@ -147,6 +147,35 @@ namespace
         stbi_write_png_to_func(pngAppend, &out, w, h, comp, pixels.data(), w * comp);
         return out;
     }
+
+    std::uint32_t crc32(const std::string &bytes)
+    {
+        std::uint32_t c = 0xffffffffu;
+        for (unsigned char b : bytes)
+        {
+            c ^= b;
+            for (int k = 0; k < 8; ++k)
+                c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+        }
+        return c ^ 0xffffffffu;
+    }
+
+    std::string bigEndian32(std::uint32_t v)
+    {
+        return {static_cast<char>(v >> 24), static_cast<char>(v >> 16), static_cast<char>(v >> 8), static_cast<char>(v)};
+    }
+
+    /** `png` with its first IDAT chunk's data replaced by `idat` (a valid chunk: length and CRC fixed). */
+    std::string pngWithIdat(const std::string &png, const std::string &idat)
+    {
+        const std::size_t at = png.find("IDAT");
+        const std::size_t oldLength = (static_cast<unsigned char>(png[at - 4]) << 24) |
+                                      (static_cast<unsigned char>(png[at - 3]) << 16) |
+                                      (static_cast<unsigned char>(png[at - 2]) << 8) | static_cast<unsigned char>(png[at - 1]);
+        const std::string chunk = "IDAT" + idat;
+        return png.substr(0, at - 4) + bigEndian32(static_cast<std::uint32_t>(idat.size())) + chunk +
+               bigEndian32(crc32(chunk)) + png.substr(at + 4 + oldLength + 4);
+    }
 }  // namespace
 
 // ------------------------------------------------------------------------------------------------
@@ -496,6 +525,10 @@ TEST(MapIoHostile, CorruptPng)
     std::string ihdr("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\x01\x86\xa0\0\x01\x86\xa0\x08\0\0\0\0\0\0\0\0", 33);
     writeBytes(p, ihdr + std::string(64, '\0'));
     expectInputError(load, p, "PNG");
+    // A well-formed PNG whose IDAT holds a zlib block of the reserved type 3: stb fails without a
+    // reason (stbi_failure_reason() is NULL), which once crashed the message's string concatenation.
+    writeBytes(p, pngWithIdat(good, std::string("\x78\x01\x07\x00\x00\x00\x00", 7)));
+    expectInputError(load, p, "PNG data");
 }
 
 TEST(MapIoHostile, CorruptYaml)

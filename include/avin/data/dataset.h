@@ -67,8 +67,14 @@ namespace avin::data
             expert allows it; ours does not by default). Experts, rollouts and evaluation follow it. */
         bool cornerCutting{false};
         std::vector<Environment> environments;
+        /** FNV-1a 64 of the file's body, as stored in its last 8 bytes: set by loadDataset (0 for a
+            set built in memory). Names the data a model was trained on (cards, checkpoints). */
+        std::uint64_t checksum{0};
 
         std::size_t numTasks() const;
+        /** Kind, size, move rule, seed, environments and checksum in one line: two sets with the same
+            identity hold the same data. */
+        std::string identity() const;
     };
 
     struct GenerateOptions
