@@ -196,10 +196,7 @@ namespace avin::cli
                 {
                     // The card's "test" section: what this evaluation measured, on which data.
                     const std::string cardPath = path + ".json";
-                    std::ifstream in(cardPath);
-                    if (!in)
-                        throw InputError(cardPath, "", "no model card to record the test metrics in");
-                    nlohmann::json card = nlohmann::json::parse(in, nullptr, false);
+                    nlohmann::json card = nlohmann::json::parse(learning::readModelCardText(cardPath), nullptr, false);
                     if (card.is_discarded() || !card.is_object())
                         throw InputError(cardPath, "", "not a JSON model card");
                     metrics.erase("model");

@@ -1,5 +1,6 @@
 #include "avin/learning/model.h"
 
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -8,6 +9,7 @@
 
 #include "avin/grid/atomic_file.h"
 #include "avin/grid/error.h"
+#include "avin/grid/input_file.h"
 #include "model_impl.h"
 
 namespace avin::learning
@@ -15,6 +17,9 @@ namespace avin::learning
     namespace
     {
         constexpr const char *FORMAT_TAG = "avin-model-1";
+        // Models and checkpoints of this project are a few MB; the bound stops a device or a wrong path.
+        constexpr std::uintmax_t MAX_ARCHIVE_BYTES = std::uintmax_t(4) << 30;
+        constexpr std::uintmax_t MAX_CARD_BYTES = std::uintmax_t(16) << 20;
 
         std::string describeText(const std::map<std::string, std::string> &d)
         {
@@ -125,29 +130,29 @@ namespace avin::learning
         return Model(impl);
     }
 
+    std::string firstLine(const std::string &text)
+    {
+        std::string out;
+        for (char c : text)
+        {
+            if (c == '\n' || out.size() >= 300)
+                break;
+            out += (c >= 0x20 && c < 0x7f) ? c : '?';
+        }
+        return out;
+    }
+
+    void openArchive(torch::serialize::InputArchive &archive, const std::string &path, const std::string &what)
+    {
+        requireRegularFile(path, what, MAX_ARCHIVE_BYTES);
+        guardArchiveRead(path, "not a readable " + what + " (corrupted or foreign)", [&] { archive.load_from(path); });
+    }
+
     Model Model::load(const std::string &path, const NetworkConfig *expected)
     {
-        std::ifstream probe(path, std::ios::binary);
-        if (!probe)
-            throw InputError(path, "", "cannot open model file");
         torch::serialize::InputArchive archive;
-        try
-        {
-            archive.load_from(path);
-        }
-        catch (const c10::Error &e)
-        {
-            throw InputError(path, "", std::string("not a readable model file (corrupted or foreign): ") +
-                                           e.what_without_backtrace());
-        }
-        try
-        {
-            return Model(readNetwork(archive, path, expected));
-        }
-        catch (const c10::Error &e)
-        {
-            throw InputError(path, "", std::string("corrupted model file: ") + e.what_without_backtrace());
-        }
+        openArchive(archive, path, "model file");
+        return Model(guardArchiveRead(path, "corrupted model file", [&] { return readNetwork(archive, path, expected); }));
     }
 
     void Model::save(const std::string &path) const
@@ -233,13 +238,18 @@ namespace avin::learning
         return [self](data::WindowBatch &w, std::vector<int> &actions) { self.act(w, actions); };
     }
 
+    std::string readModelCardText(const std::string &cardPath)
+    {
+        return readInputFile(cardPath, "model card", MAX_CARD_BYTES);
+    }
+
     std::optional<bool> cardCornerCutting(const std::string &modelPath)
     {
         const std::string cardPath = modelPath + ".json";
-        std::ifstream in(cardPath);
-        if (!in)
+        std::error_code noCard;
+        if (!std::filesystem::exists(std::filesystem::symlink_status(cardPath, noCard)))
             return std::nullopt;
-        const nlohmann::json card = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+        const nlohmann::json card = nlohmann::json::parse(readModelCardText(cardPath), nullptr, /*allow_exceptions=*/false);
         if (card.is_discarded() || !card.is_object())
             throw InputError(cardPath, "", "model card is not a JSON object");
         const auto dataset = card.find("dataset");

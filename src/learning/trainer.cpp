@@ -55,6 +55,23 @@ namespace avin::learning
             return s.str();
         }
 
+        /** The training set a checkpoint was written with must be the one it resumes on. Checkpoints
+         *  written before the record existed resume with a note (their options still had to match). */
+        void checkCheckpointData(torch::serialize::InputArchive &a, const std::string &ckpt, const data::Dataset &train)
+        {
+            c10::IValue d;
+            if (!a.try_read("train_data", d) || !d.isString())
+            {
+                std::fprintf(stderr, "note: %s predates the training-set record; its data cannot be checked\n",
+                             ckpt.c_str());
+                return;
+            }
+            if (d.toStringRef() != train.identity())
+                throw InputError(ckpt, "train_data",
+                                 "was written on other training data (" + d.toStringRef() + "); now: " + train.identity() +
+                                     ". Resume on the same data or use another --checkpoint");
+        }
+
         /** @p v printf-formatted with @p fmt (one numeric field of a history row). */
         std::string number(const char *fmt, double v)
         {
@@ -337,17 +354,11 @@ namespace avin::learning
         double cpuBefore = 0, wallBefore = 0;
         const std::string fp = fingerprint(o);
         WeightAverage averages(o.weightAverageDecay);
-        if (o.resume && std::filesystem::exists(ckpt))
-        {
+        std::error_code noCheckpoint;  // a dangling or looping symlink still "exists": openArchive names its problem
+        if (o.resume && std::filesystem::exists(std::filesystem::symlink_status(ckpt, noCheckpoint)))
+            guardArchiveRead(ckpt, "corrupted checkpoint", [&] {
             torch::serialize::InputArchive a;
-            try
-            {
-                a.load_from(ckpt);
-            }
-            catch (const c10::Error &e)
-            {
-                throw InputError(ckpt, "", std::string("unreadable checkpoint: ") + e.what_without_backtrace());
-            }
+            openArchive(a, ckpt, "checkpoint");
             c10::IValue v;
             if (!a.try_read("fingerprint", v) || !v.isString())
                 throw InputError(ckpt, "fingerprint", "not an AVIN training checkpoint");
@@ -355,6 +366,7 @@ namespace avin::learning
                 throw InputError(ckpt, "fingerprint",
                                  "was written with other options (" + v.toStringRef() + "); now: " + fp +
                                      ". Use the same options or another --checkpoint");
+            checkCheckpointData(a, ckpt, trainSet);
             copyParameters(*readNetwork(a, ckpt, &o.network)->net, *impl->net, ckpt);
             torch::serialize::InputArchive oa;
             a.read("optimizer", oa);
@@ -382,7 +394,7 @@ namespace avin::learning
                 averages.load(avg, *impl->net, ckpt);
             }
             std::fprintf(stderr, "resuming %s at epoch %d (%.0f s CPU so far)\n", ckpt.c_str(), startEpoch, cpuBefore);
-        }
+            });
         else if (!o.initWeights.empty())
             initialiseFrom(o.initWeights, *impl);
         if (!averages.active())  // not resumed: the average starts from the initial weights (no-op when off)
@@ -658,8 +670,7 @@ namespace avin::learning
         // Keep the card's training totals current even when the best model came earlier.
         if (std::filesystem::exists(o.output + ".json"))
         {
-            std::ifstream in(o.output + ".json");
-            nlohmann::json card = nlohmann::json::parse(in, nullptr, false);
+            nlohmann::json card = nlohmann::json::parse(readModelCardText(o.output + ".json"), nullptr, false);
             if (!card.is_discarded())
             {
                 card["training"]["epochs_done"] = epoch;

@@ -14,6 +14,7 @@
 
 #include "avin/grid/atomic_file.h"
 #include "avin/grid/error.h"
+#include "avin/grid/input_file.h"
 #include "avin/search/astar.h"
 #include "avin/search/grid2d.h"
 
@@ -327,6 +328,7 @@ namespace avin::learning
 
     std::string ValueCalibration::fileDigest(const std::string &path)
     {
+        requireRegularFile(path, "file to digest", std::numeric_limits<std::uintmax_t>::max());
         std::ifstream in(path, std::ios::binary);
         if (!in)
             throw InputError(path, "", "cannot open the file to digest it");
@@ -375,12 +377,7 @@ namespace avin::learning
 
     ValueCalibration ValueCalibration::load(const std::string &path)
     {
-        std::ifstream in(path, std::ios::binary);
-        if (!in)
-            throw InputError(path, "", "cannot open the value calibration file");
-        std::ostringstream text;
-        text << in.rdbuf();
-        return parse(text.str(), path);
+        return parse(readInputFile(path, "value calibration file", std::uintmax_t(16) << 20), path);
     }
 
     ValueCalibration ValueCalibration::parse(const std::string &text, const std::string &source)

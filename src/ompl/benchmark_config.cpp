@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "avin/grid/error.h"
+#include "avin/grid/input_file.h"
 
 namespace avin::planning
 {
@@ -454,19 +455,14 @@ namespace avin::planning
         return cfg;
     }
 
+    std::string readBenchmarkConfigText(const std::string &path)
+    {
+        return readInputFile(path, "benchmark config", MAX_CFG_BYTES);
+    }
+
     BenchmarkConfig readBenchmarkConfig(const std::string &path, const std::vector<std::string> &knownPlanners)
     {
-        std::error_code ec;
-        if (!std::filesystem::is_regular_file(path, ec))
-            throw InputError(path, "", "cannot open benchmark config (no such regular file)");
-        if (std::filesystem::file_size(path, ec) > MAX_CFG_BYTES)
-            throw InputError(path, "", "file larger than 4 MiB: not a benchmark config");
-        std::ifstream in(path, std::ios::binary);
-        if (!in)
-            throw InputError(path, "", "cannot open benchmark config");
-        std::stringstream ss;
-        ss << in.rdbuf();
         const auto dir = std::filesystem::path(path).parent_path();
-        return parseBenchmarkConfig(ss.str(), path, dir.empty() ? "." : dir.string(), knownPlanners);
+        return parseBenchmarkConfig(readBenchmarkConfigText(path), path, dir.empty() ? "." : dir.string(), knownPlanners);
     }
 }  // namespace avin::planning

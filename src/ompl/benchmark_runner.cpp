@@ -124,10 +124,8 @@ namespace avin::planning
          *  cfg is parsed, because the plugins' planner keys must be known to parse [planner]). */
         std::vector<std::string> scanPluginLine(const std::string &path)
         {
-            std::ifstream in(path);
+            std::istringstream in(readBenchmarkConfigText(path));
             std::vector<std::string> out;
-            if (!in)
-                return out;
             const fs::path dir = fs::path(path).parent_path();
             std::string raw, section;
             while (std::getline(in, raw))
@@ -442,10 +440,15 @@ namespace avin::planning
             // intersect it (so the lattice, the FCL world and the bounds agree).
             const auto &lo = pc.volume->first, &hi = pc.volume->second;
             const double r = map.resolution();
-            const int x0 = static_cast<int>(std::floor((lo.x - map.originX()) / r + 1e-9));
-            const int y0 = static_cast<int>(std::floor((lo.y - map.originY()) / r + 1e-9));
-            const int x1 = static_cast<int>(std::ceil((hi.x - map.originX()) / r - 1e-9));
-            const int y1 = static_cast<int>(std::ceil((hi.y - map.originY()) / r - 1e-9));
+            // Clamped to just outside the map before the conversion: a volume of 1e300 m is a valid
+            // double but no int (the cast would be undefined behaviour).
+            const auto cell = [](double c, int limit) {
+                return static_cast<int>(std::clamp(c, -1.0, static_cast<double>(limit) + 1.0));
+            };
+            const int x0 = cell(std::floor((lo.x - map.originX()) / r + 1e-9), map.width());
+            const int y0 = cell(std::floor((lo.y - map.originY()) / r + 1e-9), map.height());
+            const int x1 = cell(std::ceil((hi.x - map.originX()) / r - 1e-9), map.width());
+            const int y1 = cell(std::ceil((hi.y - map.originY()) / r - 1e-9), map.height());
             const int cx0 = std::max(0, x0), cy0 = std::max(0, y0);
             const int cx1 = std::min(map.width(), x1), cy1 = std::min(map.height(), y1);
             if (cx1 <= cx0 || cy1 <= cy0)
@@ -621,6 +624,63 @@ namespace avin::planning
         }
     }  // namespace
 
+    namespace
+    {
+        /** True when @p s is valid UTF-8 (names go into the log and the SQLite database as text). */
+        bool validUtf8(const std::string &s)
+        {
+            for (std::size_t i = 0; i < s.size(); ++i)
+            {
+                const auto c = static_cast<unsigned char>(s[i]);
+                const std::size_t more = c < 0x80 ? 0 : (c & 0xe0) == 0xc0 && c >= 0xc2 ? 1 : (c & 0xf0) == 0xe0 ? 2
+                                                 : (c & 0xf8) == 0xf0 && c <= 0xf4      ? 3
+                                                                                        : 4;
+                if (more == 4 || i + more >= s.size())
+                    return false;
+                for (std::size_t k = 0; k < more; ++k)
+                    if ((static_cast<unsigned char>(s[++i]) & 0xc0) != 0x80)
+                        return false;
+            }
+            return true;
+        }
+
+        /** What BENCHMARKING.md promises before the first run: every planner sets up on the first
+         *  problem (so a missing or corrupt model, calibration or card is an error naming the cfg
+         *  line, not a column of failed runs), every name is UTF-8, and every output folder exists
+         *  and is writable. */
+        void preflight(std::vector<Experiment> &experiments, const std::string &source)
+        {
+            Experiment &first = experiments.front();
+            for (std::size_t k = 0; k < first.planners.size(); ++k)
+            {
+                const auto &planner = first.planners[k];
+                const int line = first.plannerConfigs[k]->line;
+                if (!validUtf8(planner->getName()))
+                    throw InputError(source, "line " + std::to_string(line), "planner name is not valid UTF-8");
+                auto *discrete = dynamic_cast<DiscreteSearchPlanner *>(planner.get());
+                if (!discrete)
+                    continue;
+                planner->setProblemDefinition(first.problem.setup->getProblemDefinition());
+                planner->setup();
+                if (!discrete->getSetupError().empty())
+                    throw InputError(source, "line " + std::to_string(line),
+                                     planner->getName() + ": " + discrete->getSetupError());
+            }
+            for (const auto &e : experiments)
+            {
+                if (!validUtf8(e.problem.name))
+                    throw InputError(source, "line " + std::to_string(e.problem.config->line), "problem name is not valid UTF-8");
+                const fs::path dir = fs::path(e.log).parent_path().empty() ? fs::path(".") : fs::path(e.log).parent_path();
+                std::error_code ec;
+                fs::create_directories(dir, ec);
+                if (ec || !fs::is_directory(dir) || ::access(dir.c_str(), W_OK) != 0)
+                    throw InputError(source, "[benchmark] output",
+                                     "cannot write into the output folder '" + dir.string() + "'" +
+                                         (ec ? ": " + ec.message() : std::string()));
+            }
+        }
+    }  // namespace
+
     BenchmarkReport runBenchmark(const BenchmarkConfig &cfg, const PlannerRegistry &registry,
                                  const BenchmarkRunOptions &options)
     {
@@ -692,6 +752,7 @@ namespace avin::planning
         }
         if (experiments.empty())
             throw InputError(source, "", "no problem to benchmark");
+        preflight(experiments, source);
         const bool anyPlannerNameClash = [&] {
             std::set<std::string> n;
             for (const auto &p : experiments.front().planners)
@@ -839,10 +900,9 @@ namespace avin::planning
             const std::string db = stem + ".db", tmp = stem + ".db.tmp", out1 = stem + ".statistics.txt";
             std::error_code ec;
             fs::remove(tmp, ec);
-            std::vector<std::string> argv{options.statisticsProgram};
+            // "--" ends the options: a log named "-v.log" stays a file name.
+            std::vector<std::string> argv{options.statisticsProgram, "-d", tmp, "--"};
             argv.insert(argv.end(), report.logs.begin(), report.logs.end());
-            argv.push_back("-d");
-            argv.push_back(tmp);
             const int rc = runProcess(argv, out1);
             if (rc != 0)
             {
@@ -860,7 +920,7 @@ namespace avin::planning
             if (!options.plotScript.empty())
             {
                 const std::string out2 = stem + ".plots.txt";
-                const int prc = runProcess({options.python, options.plotScript, db, "--prefix", stem}, out2);
+                const int prc = runProcess({options.python, options.plotScript, "--prefix=" + stem, "--", db}, out2);
                 const std::string text = tailOf(out2, 100000);
                 fs::remove(out2, ec);
                 if (prc != 0)

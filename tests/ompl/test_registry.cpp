@@ -4,6 +4,8 @@
 
 #include <filesystem>
 #include <fstream>
+
+#include <sys/stat.h>
 #include <functional>
 #include <typeinfo>
 
@@ -357,4 +359,56 @@ TEST(RegistryRunnerTest, CfgInputErrorsAreReportedBeforeAnyRun)
                                 "goal.x = 5\ngoal.y = 5\ngoal.theta = 0\n";
     m = inputError([&] { run(blocked + bench + "[planner]\nrrtconnect =\n"); });
     EXPECT_NE(m.find("start (0.100, 0.100, 0.000)"), std::string::npos) << m;
+}
+
+TEST(RegistryRunnerTest, ModelsNamesAndOutputFoldersAreCheckedBeforeAnyRun)
+{
+    const std::string dir = tempDir("preflight");
+    const PlannerRegistry r = PlannerRegistry::withDefaults();
+    const std::string head = "[problem]\ngenerate.kind = se2\ngenerate.size = 16\ngenerate.count = 1\n";
+    auto bench = [&](const std::string &output) {
+        return "[benchmark]\ntime_limit = 1\nmem_limit = 1000\nrun_count = 1\nsave_paths = all\noutput = " + output + "\n";
+    };
+    BenchmarkRunOptions o;
+    o.statisticsProgram = "";
+    auto run = [&](const std::string &text) {
+        const auto c = parseBenchmarkConfig(text, dir + "/e.cfg", dir, r.keys());
+        return runBenchmark(c, r, o);
+    };
+    std::ofstream(dir + "/garbage.pt") << "not a model";
+    // A model that cannot be loaded is an error naming the cfg line before the first run, not a
+    // column of crashed runs with exit status 0.
+    std::string m = inputError([&] { run(head + bench(dir + "/e.log") + "[planner]\navinguided.model = garbage.pt\n"); });
+    EXPECT_NE(m.find("line 12"), std::string::npos) << m;
+    EXPECT_NE(m.find("garbage.pt"), std::string::npos) << m;
+    m = inputError([&] { run(head + bench(dir + "/e.log") + "[planner]\navinrollout.model = missing.pt\n"); });
+    EXPECT_NE(m.find("line 12"), std::string::npos) << m;
+    EXPECT_NE(m.find("missing.pt"), std::string::npos) << m;
+    // Names go into the log and the SQLite database as text.
+    m = inputError([&] { run(head + bench(dir + "/e.log") + "[planner]\nlatticeastar =\nlatticeastar.name = A\xff\n"); });
+    EXPECT_NE(m.find("UTF-8"), std::string::npos) << m;
+    EXPECT_FALSE(std::filesystem::exists(dir + "/e.log")) << "nothing may run after an input error";
+    // An output folder that does not exist yet is made before the first run: no .path file is lost.
+    const BenchmarkReport report = run(head + bench(dir + "/new/deeper/run.log") + "[planner]\nlatticeastar =\n");
+    ASSERT_EQ(report.paths.size(), 1u);
+    EXPECT_TRUE(std::filesystem::is_regular_file(report.paths[0])) << report.paths[0];
+    EXPECT_TRUE(std::filesystem::is_regular_file(dir + "/new/deeper/run.log"));
+    // A file where the folder should be is named.
+    std::ofstream(dir + "/blocker") << "x";
+    m = inputError([&] { run(head + bench(dir + "/blocker/run.log") + "[planner]\nlatticeastar =\n"); });
+    EXPECT_NE(m.find("output folder"), std::string::npos) << m;
+}
+
+TEST(RegistryRunnerTest, ACfgThatIsNotARegularFileIsRefusedWithoutBlocking)
+{
+    const std::string dir = tempDir("fifo");
+    PlannerRegistry r = PlannerRegistry::withDefaults();
+    ASSERT_EQ(::mkfifo((dir + "/pipe.cfg").c_str(), 0600), 0);
+    BenchmarkRunOptions o;
+    o.pluginsFromEnvironment = false;
+    for (const std::string &p : {dir + "/pipe.cfg", dir, std::string("/dev/zero")})
+    {
+        const std::string m = inputError([&] { loadBenchmarkConfig(p, r, o); });
+        EXPECT_NE(m.find("not a regular file"), std::string::npos) << m;
+    }
 }

@@ -84,6 +84,10 @@ namespace avin::learning
         std::shared_ptr<Impl> impl_;
     };
 
+    /** The text of a model card (`<model>.json`), read with the checks of avin::readInputFile (a
+     *  regular file of at most 16 MiB); throws avin::InputError naming @p cardPath. */
+    std::string readModelCardText(const std::string &cardPath);
+
     /** The 2D move rule of the data a model file was trained on, from its card (`<modelPath>.json`,
      *  entry dataset.corner_cutting): true = diagonal moves may pass between two blocked cells.
      *  Empty when there is no card or the card has no such entry (cards written before the rule was

@@ -93,6 +93,8 @@ namespace avin::planning
         std::vector<PlannerConfig> planners;
     };
 
+    /** A cfg file's text: a regular file of at most 4 MiB (avin::readInputFile); throws avin::InputError. */
+    std::string readBenchmarkConfigText(const std::string &path);
     /** Parses a cfg file. @p isKnownPlanner decides which [planner] keys exist (the registry);
      *  throws avin::InputError "file:line N: ..." for every malformed input. */
     BenchmarkConfig readBenchmarkConfig(const std::string &path, const std::vector<std::string> &knownPlanners);

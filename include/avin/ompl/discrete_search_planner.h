@@ -44,6 +44,13 @@ namespace avin::planning
         {
             return expansions_.load(std::memory_order_relaxed);
         }
+        /** \brief Why the last setup() failed (a model, calibration or state space that does not
+            fit), or empty. setup() does not throw (OMPL's Benchmark calls it outside its try block);
+            solve() reports CRASH while this is set. */
+        const std::string &getSetupError() const
+        {
+            return setupError_;
+        }
         /** \brief Seconds spent in the search of the last solve(). */
         double getSearchTime() const
         {
