@@ -30,6 +30,12 @@ if(AVIN_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+option(AVIN_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+if(AVIN_FUZZ)
+  # Before the dependencies and src/: fuzz/ switches the Torch and OMPL layers off and instruments the rest.
+  add_subdirectory(fuzz)
+endif()
+
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 

@@ -13,6 +13,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libstb-dev
   python3-matplotlib
+  clang libclang-rt-14-dev          # scripts/fuzz.sh: libFuzzer targets (fuzzer, ASan and UBSan runtimes)
 )
 
 missing=()

@@ -79,3 +79,12 @@ if(AVIN_PYTHON3)
 else()
   message(STATUS "success_by_detour_script test skipped: python3 not found")
 endif()
+
+# Hostile-input reproducers for the command-line tools (each must exit 2 naming its input).
+find_program(AVIN_REPRO_PYTHON NAMES python3)
+if(TARGET avin_learning AND TARGET avin_benchmark AND AVIN_REPRO_PYTHON)
+  add_test(NAME cli_hostile_inputs
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_cli_hostile.sh $<TARGET_FILE:avin>
+                   $<TARGET_FILE:avin_benchmark> ${PROJECT_SOURCE_DIR} ${AVIN_REPRO_PYTHON})
+  set_tests_properties(cli_hostile_inputs PROPERTIES TIMEOUT 300)
+endif()

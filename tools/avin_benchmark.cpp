@@ -81,7 +81,15 @@ int main(int argc, char **argv)
                    "this bound and the dijkstra2d_turn anchor must make, whatever its guide, beside LatticeAStar's")
         ->check(CLI::Range(1.0, 100.0));
     app.add_flag("-v,--verbose", verbose, "OMPL's informational messages outside the runs");
-    CLI11_PARSE(app, argc, argv);
+    try
+    {
+        app.parse(argc, argv);
+    }
+    catch (const CLI::ParseError &e)
+    {
+        // --help is a "parse error" with status 0; every real one is bad input: status 2.
+        return app.exit(e) == 0 ? 0 : 2;
+    }
 
     ompl::msg::setLogLevel(verbose ? ompl::msg::LOG_INFO : ompl::msg::LOG_WARN);
     try
@@ -155,7 +163,7 @@ int main(int argc, char **argv)
     catch (const avin::InputError &e)
     {
         std::cerr << "avin_benchmark: " << e.what() << "\n";
-        return 1;
+        return 2;
     }
     catch (const std::exception &e)
     {

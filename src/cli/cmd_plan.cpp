@@ -68,23 +68,41 @@ namespace avin::cli
         cmd->add_option("--start", o->start, "start 'x,y[,theta]' in metres/radians (map frame)")->required();
         cmd->add_option("--goal", o->goal, "goal 'x,y[,theta]'")->required();
         cmd->add_option("--mode", o->mode, "2d | se2")->capture_default_str();
-        cmd->add_option("--resolution", o->resolution,
-                        "plan at this cell size [m], resampled conservatively (default: the map's for 2d, 0.2 for se2)");
+        CLI::Option *resolutionOption = cmd->add_option(
+            "--resolution", o->resolution,
+            "plan at this cell size [m], at least the map's; the map is resampled conservatively (default: the map's "
+            "for 2d, 0.2 for se2)");
         cmd->add_option("--heuristic", o->heuristic, "se2: zero | octile | octile_turn | dijkstra2d | dijkstra2d_turn")
             ->capture_default_str();
         cmd->add_option("--footprint", o->footprint, "se2: footprint YAML (default: Centauro)");
         cmd->add_flag("--corner-cutting", o->cornerCutting, "2d: allow diagonal moves past obstacle corners");
         cmd->add_option("--png", o->png, "write a picture of the map and the path");
-        cmd->callback([o]() {
+        cmd->callback([o, resolutionOption]() {
+            if (resolutionOption->count() > 0 && !(std::isfinite(o->resolution) && o->resolution > 0))
+                throw InputError("--resolution", "", "must be a positive cell size in metres, got " + resolutionOption->as<std::string>());
             grid::OccupancyGrid map = grid::loadAnyMap(o->map);
             if (o->mode != "2d" && o->mode != "se2")
                 throw InputError("--mode", "", "'" + o->mode + "' is not 2d or se2");
             const bool se2 = o->mode == "se2";
-            double res = o->resolution > 0 ? o->resolution : (se2 ? 0.2 : map.resolution());
-            if (res < map.resolution())
-                res = map.resolution();
-            if (res != map.resolution())
+            double res = resolutionOption->count() > 0 ? o->resolution : (se2 ? 0.2 : map.resolution());
+            if (res < map.resolution() * (1 - 1e-9))
+            {
+                if (resolutionOption->count() > 0)
+                    throw InputError("--resolution", "", std::to_string(res) + " m is finer than the map's " +
+                                                             std::to_string(map.resolution()) + " m cells (a map cannot be refined)");
+                res = map.resolution();  // the se2 default on a coarser map: plan at the map's cells
+            }
+            const double width = map.width() * map.resolution() / res, height = map.height() * map.resolution() / res;
+            if (width < 2 || height < 2)
+                throw InputError("--resolution", "", std::to_string(res) + " m leaves fewer than 2 x 2 cells of the " +
+                                                         std::to_string(map.width()) + "x" + std::to_string(map.height()) +
+                                                         " map");
+            if (std::abs(res - map.resolution()) > map.resolution() * 1e-9)
+            {
+                std::printf("map %s: resampled from %.3f m to %.3f m cells (an occupied fine cell blocks its coarse cell)\n",
+                            o->map.c_str(), map.resolution(), res);
                 map = map.resampled(res);
+            }
             const WorldPose s = parsePose(o->start, "start"), g = parsePose(o->goal, "goal");
             int sx, sy, gx, gy;
             map.worldToCell(s.x, s.y, sx, sy);

@@ -32,7 +32,8 @@ int main(int argc, char **argv)
     }
     catch (const CLI::ParseError &e)
     {
-        return app.exit(e);
+        // --help is a "parse error" with status 0; every real one is bad input: status 2.
+        return app.exit(e) == 0 ? 0 : 2;
     }
     catch (const avin::Error &e)
     {

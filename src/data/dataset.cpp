@@ -71,16 +71,6 @@ namespace avin::data
     {
         constexpr int MAX_ATTEMPTS = 1000;  // maps regenerated before giving up on an environment
 
-        void validateOptions(const GenerateOptions &o)
-        {
-            if (o.size < 8 || o.size > 1024 || o.size % 2 != 0)
-                throw InputError("generate: size " + std::to_string(o.size) + " must be even and in 8..1024");
-            if (o.numEnvironments < 0 || o.tasksPerEnvironment < 1 || o.tasksPerEnvironment > 1000)
-                throw InputError("generate: need numEnvironments >= 0 and 1 <= tasksPerEnvironment <= 1000");
-            if (o.cornerCutting && o.kind == DatasetKind::SE2)
-                throw InputError("--corner-cutting", "", "applies to 2D datasets only (the SE(2) lattice checks the swept footprint)");
-        }
-
         /** Goals drawn uniformly among reachable states; the expert path is the Dijkstra tree's. */
         template <class Env, class DecodeFn, class DrawFn>
         bool drawTasks(const Env &env, int startState, int tasks, Rng &rng, DecodeFn decode, DrawFn drawState,
@@ -123,14 +113,14 @@ namespace avin::data
 
     Environment generateEnvironment(const GenerateOptions &o, int index)
     {
-        validateOptions(o);
+        validateGenerateOptions(o);
         return generateEnvironment(o, index, datasetGeometry(o));
     }
 
     Environment generateEnvironment(const GenerateOptions &o, int index,
                                     const std::shared_ptr<const search::SE2LatticeGeometry> &geom)
     {
-        validateOptions(o);
+        validateGenerateOptions(o);
         if (o.kind == DatasetKind::SE2 && (!geom || geom->numHeadings() != 16))
             throw std::invalid_argument("generateEnvironment: an SE(2) dataset needs a 16-heading lattice geometry");
         Rng rng(Rng::deriveSeed(o.seed, static_cast<std::uint64_t>(index)));
@@ -178,9 +168,34 @@ namespace avin::data
                     " attempts");
     }
 
+    void validateGenerateOptions(const GenerateOptions &o)
+    {
+        if (o.size < 8 || o.size > 1024 || o.size % 2 != 0)
+            throw InputError("generate: size " + std::to_string(o.size) + " must be even and in 8..1024");
+        if (o.numEnvironments < 0 || o.tasksPerEnvironment < 1 || o.tasksPerEnvironment > 1000)
+            throw InputError("generate: need numEnvironments >= 0 and 1 <= tasksPerEnvironment <= 1000");
+        if (o.cornerCutting && o.kind == DatasetKind::SE2)
+            throw InputError("--corner-cutting", "", "applies to 2D datasets only (the SE(2) lattice checks the swept footprint)");
+        const std::uint64_t bytes = estimateDatasetBytes(o);
+        if (bytes > o.memoryLimitBytes)
+            throw InputError("generate: " + std::to_string(o.numEnvironments) + " environments of " +
+                             std::to_string(o.size) + "x" + std::to_string(o.size) + " need about " +
+                             std::to_string(bytes >> 20) + " MiB, more than the limit of " +
+                             std::to_string(o.memoryLimitBytes >> 20) + " MiB (generate fewer, or raise the limit)");
+    }
+
+    std::uint64_t estimateDatasetBytes(const GenerateOptions &o)
+    {
+        const std::uint64_t side = static_cast<std::uint64_t>(std::max(0, o.size));
+        const std::uint64_t perTask = sizeof(Task) + 2 * side * sizeof(Pose);
+        const std::uint64_t perEnvironment = sizeof(Environment) + side * side +
+                                             static_cast<std::uint64_t>(std::max(0, o.tasksPerEnvironment)) * perTask;
+        return static_cast<std::uint64_t>(std::max(0, o.numEnvironments)) * perEnvironment;
+    }
+
     Dataset generateDataset(const GenerateOptions &o)
     {
-        validateOptions(o);
+        validateGenerateOptions(o);
         Dataset ds;
         ds.kind = o.kind;
         ds.size = o.size;

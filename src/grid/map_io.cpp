@@ -225,6 +225,14 @@ namespace avin::grid
                     ++line_;
                 ++pos_;
 
+                // Before the grid is allocated: a 20-byte header must not cost 256 MiB.
+                const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+                const std::size_t leastBytes = ascii ? 2 * pixels - 1 : pixels * (mv < 256 ? 1 : 2);
+                if (b_.size() - pos_ < leastBytes)
+                    throw InputError(source_, "pixel data",
+                                     "PGM truncated pixel data: " + std::to_string(width) + " x " + std::to_string(height) +
+                                         " pixels need at least " + std::to_string(leastBytes) + " bytes, found " +
+                                         std::to_string(b_.size() - pos_));
                 OccupancyGrid grid(width, height, resolution, originX, originY, OccupancyGrid::FREE);
                 const std::vector<std::uint8_t> lut = occupancyTable(rule, 1, mv);
                 std::vector<std::uint8_t> &cells = grid.data();
@@ -385,9 +393,57 @@ namespace avin::grid
             return reason ? printableText(reason) : std::string("corrupt image data");
         }
 
-        OccupancyGrid parsePng(const std::string &bytes, const std::string &source, const PixelRule &rule,
+        std::uint32_t bigEndian32(const std::string &b, std::size_t at)
+        {
+            return (std::uint32_t(static_cast<unsigned char>(b[at])) << 24) |
+                   (std::uint32_t(static_cast<unsigned char>(b[at + 1])) << 16) |
+                   (std::uint32_t(static_cast<unsigned char>(b[at + 2])) << 8) | static_cast<unsigned char>(b[at + 3]);
+        }
+
+        /** The PNG with its chunk list checked before stb sees it: every chunk lies inside the file
+         *  (stb would otherwise grow its buffer to a declared 2 GiB IDAT first), empty IDAT chunks are
+         *  dropped (stb copies 0 bytes to a NULL buffer), and the decoded size is at most what the
+         *  compressed data can hold (deflate expands at most ~1032x), below 2^31 (stb's int sizes).
+         *  Returns the bytes to decode. */
+        std::string checkedPngChunks(const std::string &bytes, const std::string &source)
+        {
+            std::string out = bytes.substr(0, 8);
+            std::uint64_t idatBytes = 0, rawBytes = 0;
+            std::size_t at = 8;
+            while (at + 12 <= bytes.size())
+            {
+                const std::uint32_t length = bigEndian32(bytes, at);
+                if (length > bytes.size() - at - 12)
+                    throw InputError(source, "PNG chunk at byte " + std::to_string(at),
+                                     "declares " + std::to_string(length) + " bytes, more than the file holds");
+                const std::string type = bytes.substr(at + 4, 4);
+                if (type == "IHDR" && length >= 13)
+                {
+                    const std::uint64_t w = bigEndian32(bytes, at + 8), h = bigEndian32(bytes, at + 12);
+                    const unsigned depth = static_cast<unsigned char>(bytes[at + 16]);
+                    const unsigned colour = static_cast<unsigned char>(bytes[at + 17]);
+                    const unsigned samples = colour == 2 ? 3 : colour == 4 ? 2 : colour == 6 ? 4 : 1;
+                    rawBytes = h * (1 + (w * samples * depth + 7) / 8);
+                }
+                if (type == "IDAT")
+                    idatBytes += length;
+                if (type != "IDAT" || length > 0)
+                    out.append(bytes, at, 12 + static_cast<std::size_t>(length));
+                at += 12 + static_cast<std::size_t>(length);
+                if (type == "IEND")
+                    break;
+            }
+            if (rawBytes >= (std::uint64_t(1) << 31) || rawBytes > 1032 * idatBytes + 1024)
+                throw InputError(source, "PNG data",
+                                 "the header's " + std::to_string(rawBytes) + " bytes of pixels cannot come from " +
+                                     std::to_string(idatBytes) + " bytes of compressed data");
+            return out;
+        }
+
+        OccupancyGrid parsePng(const std::string &fileBytes, const std::string &source, const PixelRule &rule,
                                double resolution, double originX, double originY)
         {
+            const std::string bytes = checkedPngChunks(fileBytes, source);
             const auto *data = reinterpret_cast<const stbi_uc *>(bytes.data());
             const int len = static_cast<int>(bytes.size());
             int w = 0, h = 0, comp = 0;
@@ -540,6 +596,11 @@ namespace avin::grid
             std::size_t number() const
             {
                 return number_;
+            }
+            /** Bytes after the current line. */
+            std::size_t remaining() const
+            {
+                return t_.size() - pos_;
             }
 
         private:
@@ -834,6 +895,13 @@ namespace avin::grid
 
         const int w = static_cast<int>(width);
         const int h = static_cast<int>(height);
+        // Before the grid is allocated: a 40-byte header must not cost 256 MiB.
+        const std::size_t leastBytes = static_cast<std::size_t>(w) * h + static_cast<std::size_t>(h) - 1;
+        if (lines.remaining() < leastBytes)
+            throw InputError(path, lineWhere(lines.number()),
+                             "truncated map: " + std::to_string(h) + " rows of " + std::to_string(w) +
+                                 " cells need at least " + std::to_string(leastBytes) + " bytes, found " +
+                                 std::to_string(lines.remaining()));
         OccupancyGrid grid(w, h, 1.0, 0.0, 0.0, OccupancyGrid::FREE);
         std::vector<std::uint8_t> &cells = grid.data();
         for (int y = 0; y < h; ++y)

@@ -10,6 +10,7 @@
 #include "avin/grid/atomic_file.h"
 #include "avin/grid/error.h"
 #include "avin/grid/input_file.h"
+#include "avin/learning/archive_check.h"
 #include "model_impl.h"
 
 namespace avin::learning
@@ -17,9 +18,8 @@ namespace avin::learning
     namespace
     {
         constexpr const char *FORMAT_TAG = "avin-model-1";
-        // Models and checkpoints of this project are a few MB; the bound stops a device or a wrong path.
-        constexpr std::uintmax_t MAX_ARCHIVE_BYTES = std::uintmax_t(4) << 30;
         constexpr std::uintmax_t MAX_CARD_BYTES = std::uintmax_t(16) << 20;
+        constexpr int MAX_CARD_NESTING = 64;
 
         std::string describeText(const std::map<std::string, std::string> &d)
         {
@@ -144,8 +144,11 @@ namespace avin::learning
 
     void openArchive(torch::serialize::InputArchive &archive, const std::string &path, const std::string &what)
     {
-        requireRegularFile(path, what, MAX_ARCHIVE_BYTES);
-        guardArchiveRead(path, "not a readable " + what + " (corrupted or foreign)", [&] { archive.load_from(path); });
+        // Checked before LibTorch parses it (LibTorch segfaults on some corrupt archives); LibTorch then
+        // parses exactly the bytes that were checked (one read, no window for the file to change).
+        const std::string bytes = readCheckedTorchArchive(path, what);
+        guardArchiveRead(path, "not a readable " + what + " (corrupted or foreign)",
+                         [&] { archive.load_from(bytes.data(), bytes.size()); });
     }
 
     Model Model::load(const std::string &path, const NetworkConfig *expected)
@@ -240,7 +243,29 @@ namespace avin::learning
 
     std::string readModelCardText(const std::string &cardPath)
     {
-        return readInputFile(cardPath, "model card", MAX_CARD_BYTES);
+        std::string text = readInputFile(cardPath, "model card", MAX_CARD_BYTES);
+        // Cards are rewritten with json::dump, which recurses once per level: a card nested 100,000
+        // deep would overflow the stack there. Ours are 3 deep.
+        int depth = 0;
+        bool inString = false;
+        for (std::size_t i = 0; i < text.size(); ++i)
+        {
+            const char c = text[i];
+            if (inString)
+            {
+                if (c == '\\')
+                    ++i;  // the escaped character cannot end the string
+                else if (c == '"')
+                    inString = false;
+            }
+            else if (c == '"')
+                inString = true;
+            else if ((c == '{' || c == '[') && ++depth > MAX_CARD_NESTING)
+                throw InputError(cardPath, "", "model card nested more than " + std::to_string(MAX_CARD_NESTING) + " levels deep");
+            else if (c == '}' || c == ']')
+                --depth;
+        }
+        return text;
     }
 
     std::optional<bool> cardCornerCutting(const std::string &modelPath)
@@ -257,7 +282,9 @@ namespace avin::learning
             return std::nullopt;
         const nlohmann::json &rule = dataset->at("corner_cutting");
         if (!rule.is_boolean())
-            throw InputError(cardPath, "dataset.corner_cutting", "expected true or false, found " + rule.dump());
+            throw InputError(cardPath, "dataset.corner_cutting", "expected true or false, found " +
+                                 // dump() recurses per level: only scalars are printed, as text.
+                                 (rule.is_primitive() ? printableText(rule.dump(), 80) : std::string(rule.type_name())));
         return rule.get<bool>();
     }
 

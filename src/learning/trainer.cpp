@@ -411,6 +411,7 @@ namespace avin::learning
         auto saveCheckpoint = [&](int epochsDone) {
             torch::serialize::OutputArchive a;
             a.write("fingerprint", c10::IValue(fp));
+            a.write("train_data", c10::IValue(trainSet.identity()));
             writeNetwork(a, *impl);
             torch::serialize::OutputArchive oa;
             optimizer->save(oa);

@@ -428,7 +428,8 @@ namespace avin::learning
         {
             const auto &f = j["fit"];
             auto num = [&](const char *k) { return f.contains(k) && f[k].is_number() ? f[k].get<double>() : 0.0; };
-            cal.fitStats_.samples = static_cast<std::size_t>(std::max(0.0, num("samples")));
+            // Clamped before the conversion: 1e300 is a valid JSON number but no size_t.
+            cal.fitStats_.samples = static_cast<std::size_t>(std::clamp(num("samples"), 0.0, 1e15));
             cal.fitStats_.rmse = num("rmse_cells");
             cal.fitStats_.meanAbsRelError = num("mean_abs_relative_error");
             cal.fitStats_.meanBias = num("mean_bias_cells");

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -357,12 +358,11 @@ namespace avin::planning
                                      "' (known: time_limit, mem_limit, run_count, output, save_paths, simplify, plugins)");
             }
 
+            // Maps, not scans: a 4 MiB cfg of 400,000 parameter lines must parse in linear time.
             PlannerConfig &instanceOf(const std::string &planner, int line)
             {
-                for (auto it = cfg_.planners.rbegin(); it != cfg_.planners.rend(); ++it)
-                    if (it->key == planner)
-                        return *it;
-                return newInstance(planner, line);
+                const auto it = lastInstance_.find(planner);
+                return it != lastInstance_.end() ? cfg_.planners[it->second] : newInstance(planner, line);
             }
             PlannerConfig &newInstance(const std::string &planner, int line)
             {
@@ -373,6 +373,8 @@ namespace avin::planning
                 pc.context = std::move(pendingContext_);
                 pendingContext_.clear();
                 cfg_.planners.push_back(std::move(pc));
+                lastInstance_[planner] = cfg_.planners.size() - 1;
+                paramLines_.emplace_back();
                 return cfg_.planners.back();
             }
             void checkKnown(const std::string &planner, int line) const
@@ -415,10 +417,10 @@ namespace avin::planning
                     pc.name = v.value;
                     return;
                 }
-                for (const auto &existing : pc.params)
-                    if (existing.first == param)
-                        fail(v.line, "'" + key + "' set twice for the same instance (first on line " +
-                                         std::to_string(existing.second.line) + ")");
+                const auto first = paramLines_[static_cast<std::size_t>(&pc - cfg_.planners.data())].emplace(param, v.line);
+                if (!first.second)
+                    fail(v.line, "'" + key + "' set twice for the same instance (first on line " +
+                                     std::to_string(first.first->second) + ")");
                 // File parameters of this library's planners are relative to the cfg, like world/robot.
                 if (param == "model" || param == "calibration")
                 {
@@ -431,6 +433,8 @@ namespace avin::planning
             }
 
             std::string source_, baseDir_;
+            std::map<std::string, std::size_t> lastInstance_;         // planner key -> its last instance
+            std::vector<std::map<std::string, int>> paramLines_;      // per instance: parameter -> first line
             std::set<std::string> known_;
             std::vector<std::string> knownList_;
             std::optional<ProblemConfig> problem_;

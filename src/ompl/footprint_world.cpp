@@ -29,13 +29,18 @@ namespace avin::planning
             throw InputError("FootprintWorld: planning resolution " + std::to_string(res) +
                              " m is finer than the map's " + std::to_string(map.resolution()) +
                              " m (the map cannot be refined)");
+        // On the planning grid's size, before the (costly) resampling of an absurd map.
+        const double scale = map.resolution() / res;
+        search::checkLatticeMemory(map.width() * scale, map.height() * scale, options.numHeadings, res,
+                                   options.memoryLimitBytes);
         world->grid = std::abs(res - map.resolution()) <= map.resolution() * 1e-9 ? map : map.resampled(res);
         world->footprint = footprint;
         world->sweepStep = options.sweepStep;
         world->frame = LatticeFrame::fromGrid(world->grid, options.numHeadings);
         world->geometry = std::make_shared<search::SE2LatticeGeometry>(footprint, world->grid.resolution(),
                                                                        options.numHeadings, options.sweepStep);
-        world->lattice = std::make_shared<search::SE2LatticeEnvironment>(world->grid, world->geometry);
+        world->lattice =
+            std::make_shared<search::SE2LatticeEnvironment>(world->grid, world->geometry, options.memoryLimitBytes);
         return world;
     }
 }  // namespace avin::planning

@@ -78,7 +78,17 @@ namespace avin::planning
         learning::Model::setThreads(inferenceThreads_);
         std::vector<double> field;
         if (subgoals_)
-            field = search::costToGoField2D(env, q.goalX, q.goalY);
+        {
+            // Over the whole map (16 M cells on a 4000 x 4000 grid): it must end with the time limit.
+            field = search::costToGoField2D(env, q.goalX, q.goalY, q.options.stop);
+            if (field.empty())
+            {
+                outcome_ = detail::rolloutStopName(detail::RolloutStop::Terminated);
+                GridOutcome stopped;
+                stopped.result.stopped = true;
+                return stopped;
+            }
+        }
         detail::RolloutQuery rq;
         rq.map = grid_.get();
         rq.start = {env.cellX(q.startId), env.cellY(q.startId), 0};

@@ -49,12 +49,19 @@ namespace avin::search
         }
     }
 
-    std::vector<double> costToGoField2D(const Grid2DEnvironment &env, int goalX, int goalY)
+    std::vector<double> costToGoField2D(const Grid2DEnvironment &env, int goalX, int goalY,
+                                        const std::function<bool()> &stop)
     {
         if (!env.isFree(goalX, goalY))
             return std::vector<double>(static_cast<std::size_t>(env.numStates()), INFINITE_COST);
         AStar<Grid2DEnvironment> search(env);
-        search.dijkstra(env.stateId(goalX, goalY));
+        SearchOptions opt;
+        opt.stop = stop;
+        // ~1-3 ms of Dijkstra between polls: a map below 65,536 cells never polls (its field takes
+        // less than a network call), a 4000 x 4000 one polls ~250 times.
+        opt.checkInterval = FIELD_CHECK_INTERVAL;
+        if (search.dijkstra(env.stateId(goalX, goalY), opt).stopped)
+            return {};
         std::vector<double> field;
         search.costField(field);
         return field;

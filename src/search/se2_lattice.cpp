@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <iterator>
 
 #include "avin/grid/error.h"
@@ -72,8 +73,24 @@ namespace avin::search
         return static_cast<int>(h);
     }
 
+    void checkLatticeMemory(double width, double height, int numHeadings, double resolution, std::uint64_t limitBytes)
+    {
+        const double states = std::ceil(width) * std::ceil(height) * numHeadings;
+        const double bytes = states * static_cast<double>(PLANNING_BYTES_PER_LATTICE_STATE);
+        if (bytes <= static_cast<double>(limitBytes))
+            return;
+        char b[400];
+        std::snprintf(b, sizeof b,
+                      "a %.0f x %.0f map at %g m cells with %d headings has %.0f lattice states, about %.0f MiB to plan "
+                      "on, more than the limit of %llu MiB (plan at a coarser resolution or crop the map)",
+                      std::ceil(width), std::ceil(height), resolution, numHeadings, states, bytes / (1 << 20),
+                      static_cast<unsigned long long>(limitBytes >> 20));
+        throw InputError(b);
+    }
+
     SE2LatticeEnvironment::SE2LatticeEnvironment(const grid::OccupancyGrid &grid,
-                                                 std::shared_ptr<const SE2LatticeGeometry> geometry)
+                                                 std::shared_ptr<const SE2LatticeGeometry> geometry,
+                                                 std::uint64_t memoryLimitBytes)
       : geom_(std::move(geometry)), width_(grid.width()), height_(grid.height()), nh_(geom_->numHeadings())
     {
         // The lattice works in cells of the geometry's resolution. A metric map at another resolution
@@ -83,6 +100,7 @@ namespace avin::search
             throw InputError("SE2LatticeEnvironment: the map has " + std::to_string(grid.resolution()) +
                              " m cells but the footprint lattice " + std::to_string(geom_->resolution()) +
                              " m cells; resample the map (OccupancyGrid::resampled) first");
+        checkLatticeMemory(width_, height_, nh_, geom_->resolution(), memoryLimitBytes);
         if (static_cast<long long>(width_) * height_ * nh_ > (1LL << 30))
             throw InputError("SE2LatticeEnvironment: " + std::to_string(width_) + "x" + std::to_string(height_) + "x" +
                              std::to_string(nh_) + " states exceed the 2^30 limit");

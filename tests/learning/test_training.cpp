@@ -305,6 +305,32 @@ TEST(Training, ResumingWithOtherOptionsIsRefused)
     }
 }
 
+TEST(Training, ResumingOnOtherTrainingDataIsRefused)
+{
+    // Same options, other data (here the validation split as training set): the fingerprint of the
+    // options alone would let the run continue silently on the wrong data.
+    const auto dir = tempDir();
+    auto o = tinyOptions((dir / "data.pt").string());
+    o.resume = false;
+    o.epochs = 1;
+    train(o);
+    o.resume = true;
+    o.epochs = 2;
+    o.trainSet = tinyData().second;
+    try
+    {
+        train(o);
+        ADD_FAILURE() << "resumed on another training set";
+    }
+    catch (const InputError &e)
+    {
+        EXPECT_NE(std::string(e.what()).find("other training data"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("checksum="), std::string::npos) << e.what();
+    }
+    o.trainSet = tinyData().first;  // the same data resumes
+    EXPECT_NO_THROW(train(o));
+}
+
 TEST(Training, CyclicScheduleFollowsThePaper)
 {
     TrainOptions o;
@@ -347,12 +373,37 @@ TEST(ModelFiles, BadFilesGiveErrorsNamingTheProblem)
     expectError((dir / "missing.pt").string(), nullptr, "cannot open");
     const auto garbage = (dir / "garbage.pt").string();
     std::ofstream(garbage) << "this is not a model";
-    expectError(garbage, nullptr, "not a readable model file");
+    expectError(garbage, nullptr, "to be a model file");
     std::ifstream in(good, std::ios::binary);
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     const auto truncated = (dir / "truncated.pt").string();
     std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
     expectError(truncated, nullptr, "model file");
+    // One flipped byte anywhere is caught by the archive check before LibTorch parses the file
+    // (LibTorch itself segfaulted on some of these), unless it lies in the zip's alignment padding:
+    // then the file loads with exactly the original weights. Never a silently different model.
+    const auto flipped = (dir / "flipped.pt").string();
+    const auto original = weights(good);
+    int refused = 0;
+    for (std::size_t k = 1; k < 64; ++k)
+    {
+        std::string spoilt = bytes;
+        spoilt[spoilt.size() * k / 64] ^= 0x5a;
+        std::ofstream(flipped, std::ios::binary | std::ios::trunc) << spoilt;
+        try
+        {
+            const auto loaded = weights(flipped);
+            ASSERT_EQ(loaded.size(), original.size());
+            for (std::size_t i = 0; i < loaded.size(); ++i)
+                EXPECT_TRUE(torch::equal(loaded[i], original[i])) << "byte " << spoilt.size() * k / 64;
+        }
+        catch (const InputError &e)
+        {
+            EXPECT_NE(std::string(e.what()).find(flipped), std::string::npos) << e.what();
+            ++refused;
+        }
+    }
+    EXPECT_GT(refused, 48) << "most bytes of a model file are checked content";
     // Another architecture or size than the caller expects: both are named.
     const auto avin = NetworkConfig::defaults(NetworkConfig::Arch::AVIN2D, 32);
     expectError(good, &avin, "expected");
@@ -517,4 +568,26 @@ TEST(Training, InvalidActionLossIn2DIsLinearInItsWeight)
     const double term = loss[1] - loss[0];
     EXPECT_GT(term, 1e-3);
     EXPECT_NEAR(loss[2] - loss[0], 3 * term, 1e-4 + 1e-3 * term);
+}
+
+TEST(ModelFiles, CardsNestedTooDeepAreRefusedBeforeTheyAreRewritten)
+{
+    // json::dump recurses once per level: a card nested 100,000 deep would overflow the stack when
+    // `avin eval --record` or a resumed training rewrites it.
+    const auto dir = tempDir();
+    const auto model = (dir / "deep.pt").string();
+    std::ofstream(model + ".json") << "{\"dataset\": {\"corner_cutting\": " << std::string(100000, '[')
+                                   << std::string(100000, ']') << "}}";
+    try
+    {
+        cardCornerCutting(model);
+        ADD_FAILURE() << "accepted";
+    }
+    catch (const InputError &e)
+    {
+        EXPECT_NE(std::string(e.what()).find("nested more than 64"), std::string::npos) << e.what();
+    }
+    // Brackets inside strings do not count.
+    std::ofstream(model + ".json", std::ios::trunc) << "{\"note\": \"" << std::string(200, '[') << "\\\"\", \"dataset\": {\"corner_cutting\": true}}";
+    EXPECT_EQ(cardCornerCutting(model), std::optional<bool>(true));
 }

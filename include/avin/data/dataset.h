@@ -91,7 +91,19 @@ namespace avin::data
         grid::Footprint footprint{grid::Footprint::centauro()};
         /** Called from the calling thread with (environments done, total). */
         std::function<void(int, int)> progress;
+        /** generateDataset refuses, before any work, a set whose estimated memory
+            (estimateDatasetBytes) exceeds this; the default is 4 GiB. */
+        std::uint64_t memoryLimitBytes{std::uint64_t(4) << 30};
     };
+
+    /** Memory a generated set will hold: its maps and its expert paths (paths taken as twice the map
+        side, a generous average for these worlds), per environment. An estimate for refusing absurd
+        requests up front, not an accounting. */
+    std::uint64_t estimateDatasetBytes(const GenerateOptions &options);
+
+    /** Throws avin::InputError for options generateDataset would refuse (size, counts, move rule,
+        the memory estimate against memoryLimitBytes), before any work. */
+    void validateGenerateOptions(const GenerateOptions &options);
 
     /** Deterministic for a seed, whatever the thread count. */
     Dataset generateDataset(const GenerateOptions &options);

@@ -1,6 +1,7 @@
 #pragma once
 // FootprintWorld: the immutable description of one SE(2) planning problem's world, shared by the
 // validity checker, the motion validator and the planners (LatticeAStar, and the AVIN planners).
+#include <cstdint>
 #include <memory>
 
 #include "avin/grid/footprint.h"
@@ -21,6 +22,9 @@ namespace avin::planning
         /** Largest wheel travel between two checked poses of a motion, in cells (lattice and
          *  motion validator alike). */
         double sweepStep{0.25};
+        /** FootprintWorld::create refuses, before resampling or building anything, a lattice that
+         *  needs more than this to plan on (search::checkLatticeMemory). */
+        std::uint64_t memoryLimitBytes{search::DEFAULT_LATTICE_MEMORY_LIMIT};
     };
 
     /** Map at the planning resolution + footprint + the SE(2) lattice over them. Immutable. */

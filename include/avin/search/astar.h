@@ -160,6 +160,11 @@ namespace avin::search
             const auto r = solve(source, [](int) { return false; }, ZeroHeuristic{});
             return r.stats;
         }
+        /** Dijkstra with @p opt (its stop callback, checked every opt.checkInterval expansions). */
+        SearchResult dijkstra(int source, const SearchOptions &opt)
+        {
+            return solve(source, [](int) { return false; }, ZeroHeuristic{}, opt);
+        }
 
         /** Cost of @p s in the last query (INFINITE_COST if not reached). */
         double cost(int s) const

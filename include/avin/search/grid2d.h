@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "avin/grid/occupancy_grid.h"
@@ -211,6 +212,12 @@ namespace avin::search
     };
 
     /** Exact cost-to-go (cells) from every cell to @p goal on the 8-connected grid (Dijkstra; moves are
-     *  symmetric so a forward search from the goal gives the backward field). Unreachable: infinity. */
-    std::vector<double> costToGoField2D(const Grid2DEnvironment &env, int goalX, int goalY);
+     *  symmetric so a forward search from the goal gives the backward field). Unreachable: infinity.
+     *  With @p stop (a planner's termination condition), the search polls it every
+     *  FIELD_CHECK_INTERVAL expansions and returns an empty field when it fires. */
+    /** Expansions of costToGoField2D between two polls of its stop callback. */
+    constexpr std::size_t FIELD_CHECK_INTERVAL = std::size_t(1) << 16;
+
+    std::vector<double> costToGoField2D(const Grid2DEnvironment &env, int goalX, int goalY,
+                                        const std::function<bool()> &stop = {});
 }  // namespace avin::search

@@ -113,13 +113,28 @@ namespace avin::search
      *  then iterates the set bits of one 16-bit word; it does no collision checks at search time.
      *  Immutable after construction (the one lazily built member, the relaxed 2D space, is built under
      *  std::call_once), so one environment can serve concurrent searches. */
+    /** Memory one lattice state costs in a planning query: its validity word and the g-value, parent
+     *  and stamp arrays of one search over it (rounded up). */
+    constexpr std::uint64_t PLANNING_BYTES_PER_LATTICE_STATE = 24;
+    /** The default bound on a lattice's planning memory (checkLatticeMemory): 4 GiB. */
+    constexpr std::uint64_t DEFAULT_LATTICE_MEMORY_LIMIT = std::uint64_t(4) << 30;
+
+    /** Throws avin::InputError naming the size when a width x height x headings lattice would need
+     *  more than @p limitBytes to plan on (PLANNING_BYTES_PER_LATTICE_STATE per state), before any of
+     *  it is built: an absurd map is one clear error, not std::bad_alloc gigabytes later. */
+    void checkLatticeMemory(double width, double height, int numHeadings, double resolution,
+                            std::uint64_t limitBytes = DEFAULT_LATTICE_MEMORY_LIMIT);
+
     class SE2LatticeEnvironment
     {
     public:
         /** Bytes per lattice state held by the environment (the validity word). */
         static constexpr std::size_t BYTES_PER_STATE = 2;
 
-        SE2LatticeEnvironment(const grid::OccupancyGrid &grid, std::shared_ptr<const SE2LatticeGeometry> geometry);
+        /** @throws avin::InputError when the lattice needs more than @p memoryLimitBytes to plan on
+         *  (checkLatticeMemory) or has more than 2^30 states. */
+        SE2LatticeEnvironment(const grid::OccupancyGrid &grid, std::shared_ptr<const SE2LatticeGeometry> geometry,
+                              std::uint64_t memoryLimitBytes = DEFAULT_LATTICE_MEMORY_LIMIT);
 
         int numStates() const
         {
