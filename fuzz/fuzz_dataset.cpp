@@ -19,17 +19,6 @@
 
 namespace
 {
-    std::uint64_t fnv1a(const char *p, std::size_t n)
-    {
-        std::uint64_t h = 1469598103934665603ULL;
-        for (std::size_t i = 0; i < n; ++i)
-        {
-            h ^= static_cast<unsigned char>(p[i]);
-            h *= 1099511628211ULL;
-        }
-        return h;
-    }
-
     bool rawMode()
     {
         static const bool raw = [] {
@@ -45,7 +34,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size
     std::string bytes(reinterpret_cast<const char *>(data), size);
     if (!rawMode() && bytes.size() >= 16)
     {
-        const std::uint64_t h = fnv1a(bytes.data(), bytes.size() - 8);
+        const std::uint64_t h = avin::data::datasetChecksum(bytes.data(), bytes.size() - 8);
         std::memcpy(bytes.data() + bytes.size() - 8, &h, 8);  // little-endian, as the format
     }
     const std::string path = avin_fuzz::writeFile("data.avds", bytes);

@@ -307,16 +307,6 @@ namespace avin::data
         // stops a device or a mistaken path from being read into memory.
         constexpr std::uintmax_t MAX_DATASET_BYTES = std::uintmax_t(8) << 30;
 
-        std::uint64_t fnv1a(const char *p, std::size_t n)
-        {
-            std::uint64_t h = 1469598103934665603ULL;
-            for (std::size_t i = 0; i < n; ++i)
-            {
-                h ^= static_cast<unsigned char>(p[i]);
-                h *= 1099511628211ULL;
-            }
-            return h;
-        }
 
         class Writer
         {
@@ -445,9 +435,20 @@ namespace avin::data
                     putPose(w, p);
             }
         }
-        const std::uint64_t sum = fnv1a(w.str().data(), w.str().size());
+        const std::uint64_t sum = datasetChecksum(w.str().data(), w.str().size());
         w.put<std::uint64_t>(sum);
         writeFileAtomic(path, w.str());
+    }
+
+    std::uint64_t datasetChecksum(const char *p, std::size_t n)
+    {
+        std::uint64_t h = 1469598103934665603ULL;
+        for (std::size_t i = 0; i < n; ++i)
+        {
+            h ^= static_cast<unsigned char>(p[i]);
+            h *= 1099511628211ULL;
+        }
+        return h;
     }
 
     Dataset loadDataset(const std::string &path)
@@ -466,7 +467,7 @@ namespace avin::data
         if (version != VERSION)
             r.fail("version", "unsupported format version " + std::to_string(version) + " (this build reads " +
                                   std::to_string(VERSION) + ")");
-        if (fnv1a(data.data(), bodyEnd) != stored)
+        if (datasetChecksum(data.data(), bodyEnd) != stored)
             throw InputError(path, "checksum", "checksum mismatch: the file is corrupted or truncated");
         Dataset ds;
         ds.checksum = stored;

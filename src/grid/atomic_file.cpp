@@ -3,9 +3,12 @@
 #include <atomic>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <system_error>
 
+#include <dirent.h>
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -27,6 +30,42 @@ namespace avin
         }
     }  // namespace
 
+    namespace
+    {
+        /** Removes `.<base>.tmp.<pid>.<n>` files in @p dir left by processes that no longer run (killed
+         *  mid-write); a live writer's file is left alone. */
+        void removeStaleTemporaries(const std::string &dir, const std::string &base)
+        {
+            const std::string prefix = "." + base + ".tmp.";
+            DIR *d = ::opendir(dir.empty() ? "." : dir.c_str());
+            if (!d)
+                return;
+            while (const dirent *e = ::readdir(d))
+            {
+                const std::string name = e->d_name;
+                if (name.compare(0, prefix.size(), prefix) != 0)
+                    continue;
+                char *end = nullptr;
+                const long pid = std::strtol(name.c_str() + prefix.size(), &end, 10);
+                if (pid <= 0 || *end != '.' || ::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH)
+                    continue;
+                ::unlink((dir + name).c_str());
+            }
+            ::closedir(d);
+        }
+
+        /** Makes the rename durable (best effort: not every file system supports a directory fsync). */
+        void syncDirectory(const std::string &dir)
+        {
+            const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+            if (fd >= 0)
+            {
+                ::fsync(fd);
+                ::close(fd);
+            }
+        }
+    }  // namespace
+
     void writeFileAtomic(const std::string &path, const std::string &bytes)
     {
         if (path.empty())
@@ -43,6 +82,7 @@ namespace avin
         const std::string tmp = dir + "." + base + ".tmp." + std::to_string(static_cast<long>(::getpid())) + "." +
                                 std::to_string(counter.fetch_add(1));
 
+        removeStaleTemporaries(dir, base);
         const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
         if (fd < 0)
             fail(path, "cannot create temporary file '" + tmp + "'", errno);
@@ -64,6 +104,15 @@ namespace avin
             p += n;
             left -= static_cast<std::size_t>(n);
         }
+        // The data reaches the disk before the name does: after a power loss the final name holds
+        // either the old file or the whole new one.
+        if (::fsync(fd) != 0)
+        {
+            const int err = errno;
+            ::close(fd);
+            ::unlink(tmp.c_str());
+            fail(path, "fsync failed", err);
+        }
         // close() can report deferred write errors (e.g. on network file systems or a full disk).
         if (::close(fd) != 0)
         {
@@ -77,5 +126,6 @@ namespace avin
             ::unlink(tmp.c_str());
             fail(path, "rename failed", err);
         }
+        syncDirectory(dir);
     }
 }  // namespace avin

@@ -3,9 +3,14 @@
 // without blocking; footprint YAML of the wrong shape is an InputError, not a YAML exception.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <functional>
 #include <string>
 
+#include <unistd.h>
+
 #include "../support/temp_dir.h"
+#include "avin/grid/atomic_file.h"
 #include "avin/data/dataset.h"
 #include "avin/grid/error.h"
 #include "avin/grid/footprint.h"
@@ -123,4 +128,18 @@ TEST(InputFile, MessagesNeverQuoteAForeignFile)
             EXPECT_EQ(std::string(e.what()).find("root"), std::string::npos) << e.what();
         }
     }
+}
+
+TEST(AtomicFile, TemporariesOfKilledWritersAreRemovedOnTheNextWrite)
+{
+    TempDir dir("avin_input_file");
+    // pid 2^22 + 1 is above Linux's pid_max limit, so no process has it; our own pid is alive.
+    const std::string dead = dir.write(".out.bin.tmp.4194305.0", "half");
+    const std::string live = dir.write(".out.bin.tmp." + std::to_string(::getpid()) + ".99", "busy");
+    const std::string other = dir.write(".other.bin.tmp.4194305.0", "not ours");
+    avin::writeFileAtomic(dir.file("out.bin"), "whole");
+    EXPECT_FALSE(std::filesystem::exists(dead));
+    EXPECT_TRUE(std::filesystem::exists(live)) << "a running writer's file must stay";
+    EXPECT_TRUE(std::filesystem::exists(other)) << "only temporaries of the file written are touched";
+    EXPECT_EQ(avin::readInputFile(dir.file("out.bin"), "file", 100), "whole");
 }

@@ -121,6 +121,9 @@ namespace avin::data
     /** Rejects truncated, corrupted, foreign or inconsistent files with avin::InputError naming the file. */
     Dataset loadDataset(const std::string &path);
 
+    /** FNV-1a 64 of @p n bytes: the checksum a .avds file stores in its last 8 bytes (over all before). */
+    std::uint64_t datasetChecksum(const char *bytes, std::size_t n);
+
     /** Action index of each step of a path: 2D moves 0..7, SE(2) moves 0..7 and turns 8 (-1) / 9 (+1).
      *  Throws avin::InputError if two consecutive poses are not one action apart. */
     std::vector<int> pathActions(const std::vector<Pose> &path, DatasetKind kind, int numHeadings);
