@@ -58,20 +58,11 @@ avin_fuzzer(fuzz_movingai_scen fuzz_movingai_scen.cpp LIBS avin_grid)
 avin_fuzzer(fuzz_footprint fuzz_footprint.cpp LIBS avin_grid)
 avin_fuzzer(fuzz_dataset fuzz_dataset.cpp LIBS avin_data)
 
-# The model archive target (fuzz_model_archive.cpp, when present): the Torch-free archive check
-# src/learning/archive_check.cpp is compiled straight into it, as the cfg reader above. A source
-# that includes LibTorch cannot be built here (no learning layer in this configuration).
-# scripts/fuzz.sh builds every target on its own, so one that does not build fails alone.
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/fuzz_model_archive.cpp")
-  file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/fuzz_model_archive.cpp" torch_includes
-       REGEX "#include [<\"](torch/|ATen/|c10/)")
-  if(torch_includes)
-    message(STATUS "fuzz: fuzz_model_archive.cpp includes LibTorch: not built in the AVIN_FUZZ configuration")
-  else()
-    set(archive_srcs fuzz_model_archive.cpp)
-    if(EXISTS "${PROJECT_SOURCE_DIR}/src/learning/archive_check.cpp")
-      list(APPEND archive_srcs "${PROJECT_SOURCE_DIR}/src/learning/archive_check.cpp")
-    endif()
-    avin_fuzzer(fuzz_model_archive ${archive_srcs} LIBS avin_data)
-  endif()
-endif()
+# The Torch-free parts of the learning layer are compiled straight into their targets, as the cfg
+# reader above: the model archive check, the value calibration and the model card readers.
+avin_fuzzer(fuzz_model_archive fuzz_model_archive.cpp "${PROJECT_SOURCE_DIR}/src/learning/archive_check.cpp"
+            LIBS avin_data)
+avin_fuzzer(fuzz_calibration fuzz_calibration.cpp "${PROJECT_SOURCE_DIR}/src/learning/value_calibration.cpp"
+            LIBS avin_grid)  # nlohmann_json is header-only, in /usr/include
+avin_fuzzer(fuzz_model_card fuzz_model_card.cpp "${PROJECT_SOURCE_DIR}/src/learning/model_card.cpp"
+            LIBS avin_grid)  # nlohmann_json is header-only, in /usr/include

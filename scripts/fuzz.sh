@@ -27,12 +27,13 @@ if ! [[ "$SECONDS_PER_TARGET" =~ ^[0-9]+$ ]] || [ "$SECONDS_PER_TARGET" -lt 1 ];
 fi
 
 ALL_TARGETS=(fuzz_benchmark_config fuzz_map_server fuzz_pgm fuzz_png fuzz_movingai_map fuzz_movingai_scen
-             fuzz_footprint fuzz_dataset)
+             fuzz_footprint fuzz_dataset fuzz_model_archive fuzz_calibration fuzz_model_card)
 
 # Largest input per format: enough for the seeds and a few times more, small enough to stay fast.
 max_len() {
   case "$1" in
-    fuzz_map_server | fuzz_footprint) echo 4096 ;;
+    fuzz_map_server | fuzz_footprint | fuzz_model_card) echo 4096 ;;
+    fuzz_calibration) echo 8192 ;;
     fuzz_benchmark_config | fuzz_movingai_scen) echo 8192 ;;
     fuzz_pgm | fuzz_png | fuzz_movingai_map | fuzz_dataset) echo 16384 ;;
     *) echo 65536 ;;
@@ -54,10 +55,6 @@ if [ -n "${FUZZ_TARGETS:-}" ]; then
   read -r -a TARGETS <<<"$FUZZ_TARGETS"
 else
   TARGETS=("${ALL_TARGETS[@]}")
-  # A model archive target (fuzz/fuzz_model_archive.cpp) joins the default set when CMake defines it.
-  if cmake --build "$BUILD" --target help 2>/dev/null | grep -w fuzz_model_archive >/dev/null; then
-    TARGETS+=(fuzz_model_archive)
-  fi
 fi
 
 echo "== build ${TARGETS[*]} =="
