@@ -89,6 +89,16 @@ endif()
 # --- installable, exported CMake package: find_package(avin_ompl) ---
 install(DIRECTORY include/avin DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT avin_ompl_targets NAMESPACE avin:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/avin_ompl)
+if(TARGET avin_learning)
+  set(AVIN_PACKAGE_HAS_LEARNING 1)
+else()
+  set(AVIN_PACKAGE_HAS_LEARNING 0)
+endif()
+if(TARGET avin_ompl)
+  set(AVIN_PACKAGE_HAS_OMPL 1)
+else()
+  set(AVIN_PACKAGE_HAS_OMPL 0)
+endif()
 configure_package_config_file(cmake/avin_omplConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/avin_omplConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/avin_ompl)

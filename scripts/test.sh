@@ -28,8 +28,10 @@ JOBS="$JOBS" "$ROOT/scripts/fuzz.sh" 10
 echo "== installed package + downstream find_package(avin_ompl) =="
 rm -rf "$ROOT/build/install"
 cmake --install "$ROOT/build" >/dev/null
-cmake -S "$ROOT/tests/downstream" -B "$ROOT/build/downstream" -DCMAKE_PREFIX_PATH="$ROOT/build/install" >/dev/null
+cmake -S "$ROOT/tests/downstream" -B "$ROOT/build/downstream" -DCMAKE_PREFIX_PATH="$ROOT/build/install" \
+  -DAVIN_MODELS_DIR="$ROOT/models" >/dev/null
 cmake --build "$ROOT/build/downstream" -j"$JOBS"
 "$ROOT/build/downstream/downstream"
+"$ROOT/build/downstream/downstream_ompl"
 
 echo "== all tests passed =="
