@@ -320,7 +320,7 @@ namespace avin::planning
     PlannerRegistry PlannerRegistry::withDefaults()
     {
         PlannerRegistry r = withOmplPlanners();
-        OriginRegistrar a(r, "AVIN-OMPL");
+        OriginRegistrar a(r, BUILTIN_ORIGIN);
         registerLibraryPlanners(a);
         return r;
     }
@@ -698,20 +698,37 @@ namespace avin::planning
             throw InputError(file, "", "planner plugin '" + info.name + "': registration failed (unknown exception)");
         }
         const std::string origin = "plugin " + file;
+        // A key this library registered built in, offered again with the same description, is the
+        // same planner (e.g. libavin_planners_plugin.so beside the built-ins): skipped with a note.
+        // Any other clash is an error, and nothing of the plugin is registered.
+        auto sameAsBuiltIn = [&](const PlannerRegistryEntry &e) {
+            const auto &old = registry.entry(e.key);
+            return old.origin == BUILTIN_ORIGIN && old.description == e.description;
+        };
         for (const auto &e : staging.entries)
-            if (registry.contains(e.key))
+            if (registry.contains(e.key) && !sameAsBuiltIn(e))
             {
                 const auto &old = registry.entry(e.key);
                 throw InputError(file, "",
                                  "planner plugin '" + info.name + "': planner key '" + e.key + "' is already registered" +
                                      (old.origin.empty() ? "" : " (by " + old.origin + ")") +
-                                     "; nothing from this plugin was registered");
+                                     "; nothing from this plugin was registered (rename the plugin's key, or leave "
+                                     "out the other library's planners, e.g. avin_benchmark --no-builtin-planners)");
             }
         for (auto &e : staging.entries)
         {
+            if (registry.contains(e.key))
+            {
+                info.skipped.push_back(e.key);
+                continue;
+            }
             info.keys.push_back(e.key);
             registry.add(e.key, e.description, std::move(e.allocator), origin);
         }
+        if (!info.skipped.empty())
+            OMPL_INFORM("planner plugin '%s' (%s): %zu planner key(s) already built in from the same library, "
+                        "skipped (the built-in planners are used)",
+                        info.name.c_str(), file.c_str(), info.skipped.size());
         registry.notePluginFile(file);
         return info;
     }

@@ -232,10 +232,24 @@ TEST(PluginTest, ShippedPluginRegistersThisLibrarysPlanners)
     ss.setPlanner(planner);
     EXPECT_EQ(ss.solve(5.0), ob::PlannerStatus::EXACT_SOLUTION);
     EXPECT_TRUE(ss.getSolutionPath().check());
-    // Into a registry that has them built in: a clear collision, nothing registered twice.
+    // Beside the built-ins (AVIN_PLANNER_PLUGINS=...libavin_planners_plugin.so, as documented):
+    // the same planners from the same library are skipped, the built-in ones stay.
     PlannerRegistry full = PlannerRegistry::withDefaults();
-    const std::string m = inputError([&] { loadPlannerPlugin(AVIN_PLANNERS_PLUGIN, full); });
-    EXPECT_NE(m.find("'latticeastar' is already registered (by AVIN-OMPL)"), std::string::npos) << m;
+    const auto before = full.keys();
+    const PluginInfo beside = loadPlannerPlugin(AVIN_PLANNERS_PLUGIN, full);
+    EXPECT_TRUE(beside.keys.empty());
+    EXPECT_EQ(beside.skipped, info.keys);
+    EXPECT_EQ(full.keys(), before);
+    EXPECT_EQ(full.entry("latticeastar").origin, BUILTIN_ORIGIN);
+    // The benchmark loader takes it too (it used to stop at "'latticeastar' is already registered").
+    BenchmarkRunOptions o;
+    o.pluginsFromEnvironment = false;
+    o.plugins = {AVIN_PLANNERS_PLUGIN};
+    PlannerRegistry again = PlannerRegistry::withDefaults();
+    const std::string dir = tempDir("beside");
+    std::ofstream(dir + "/p.cfg") << "[problem]\ngenerate.kind = se2\ngenerate.size = 16\ngenerate.count = 1\n"
+                                     "[benchmark]\ntime_limit = 1\nmem_limit = 100\nrun_count = 1\n[planner]\nlatticeastar =\n";
+    EXPECT_EQ(loadBenchmarkConfig(dir + "/p.cfg", again, o).planners.size(), 1u);
 }
 #endif
 

@@ -51,6 +51,9 @@ namespace avin::planning
         ~PlannerRegistrar() = default;
     };
 
+    /** The origin of the planners this library registers built in (PlannerRegistry::withDefaults). */
+    inline constexpr const char *BUILTIN_ORIGIN = "AVIN-OMPL";
+
     /** One registered planner. */
     struct PlannerRegistryEntry
     {

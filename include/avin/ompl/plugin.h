@@ -83,6 +83,9 @@ namespace avin::planning
         std::string name;
         std::string version;
         std::vector<std::string> keys;  ///< the planner keys it registered
+        /** Keys it offered that this library had already registered built in (same planner, same
+         *  description): skipped, the built-in planner stays. */
+        std::vector<std::string> skipped;
     };
 
     /** Loads one plugin into @p registry. Loading the same file (canonical path) into the same
