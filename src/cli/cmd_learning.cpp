@@ -98,6 +98,35 @@ namespace avin::cli
         });
     }
 
+    namespace
+    {
+        /** The 2D move rule the models were trained under (their cards; a card without the entry
+         *  predates it: no corner cutting). They must agree. */
+        bool cardsMoveRule(const std::vector<std::string> &models)
+        {
+            const bool rule = learning::cardCornerCutting(models.front()).value_or(false);
+            for (const auto &m : models)
+                if (learning::cardCornerCutting(m).value_or(false) != rule)
+                    throw InputError("--model", "",
+                                     models.front() + " and " + m + " were trained under different 2D move rules "
+                                     "(corner cutting): evaluate them separately, or give --corner-cutting");
+            return rule;
+        }
+
+        /** A model evaluated in the other 2D world than its training data's is refused (its success
+         *  there says nothing about the model): unless --cross-world. */
+        void checkModelWorld(const std::string &model, bool dataCornerCutting, const std::string &source)
+        {
+            const std::optional<bool> rule = learning::cardCornerCutting(model);
+            if (rule && *rule != dataCornerCutting)
+                throw InputError(model + ".json", "dataset.corner_cutting",
+                                 std::string("the model was trained ") + (*rule ? "with" : "without") +
+                                     " corner cutting, but " + source + " is planned " +
+                                     (dataCornerCutting ? "with" : "without") +
+                                     " it (use data of the model's world, or --cross-world on purpose)");
+        }
+    }  // namespace
+
     void addEvalCommand(CLI::App &app)
     {
         struct Opts
@@ -107,6 +136,8 @@ namespace avin::cli
             learning::EvalOptions e;
             int maxTasks = 0;
             bool record = false;
+            bool cornerCutting = false;
+            bool crossWorld = false;
         };
         auto o = std::make_shared<Opts>();
         auto *cmd = app.add_subcommand("eval", "Evaluate models: accuracy, success, path difference, memory, planning time");
@@ -115,6 +146,11 @@ namespace avin::cli
         cmd->add_option("--map", o->map, "MovingAI .map (with --scen) instead of a dataset");
         cmd->add_option("--scen", o->scen, "MovingAI .scen");
         cmd->add_option("--max-tasks", o->maxTasks, "MovingAI: use at most this many scenario lines");
+        auto *cc = cmd->add_flag("--corner-cutting", o->cornerCutting,
+                                 "MovingAI: plan the tasks with corner cutting (default: the move rule in the models' "
+                                 "cards, which must agree)");
+        cmd->add_flag("--cross-world", o->crossWorld,
+                      "evaluate models whose card names the other 2D move rule than the dataset's (default: refused)");
         cmd->add_option("--max-envs", o->e.maxEnvironments, "use at most this many environments (0 = all)");
         cmd->add_option("--timed", o->e.timedTasks, "paths rolled out one by one for the timing")->capture_default_str();
         cmd->add_option("--threads", o->e.threads, "intra-op threads")->capture_default_str();
@@ -129,7 +165,7 @@ namespace avin::cli
         cmd->add_flag("--record", o->record,
                       "also write the metrics into each model's card (<model>.json, section \"test\", or "
                       "\"test_valid_actions_only\" with --valid-actions-only)");
-        cmd->callback([o]() {
+        cmd->callback([o, cc]() {
             data::Dataset ds;
             std::string source;
             if (!o->dataset.empty())
@@ -139,11 +175,21 @@ namespace avin::cli
             }
             else if (!o->map.empty() && !o->scen.empty())
             {
-                ds = learning::datasetFromMovingAI(o->map, o->scen, o->maxTasks);
+                const bool rule = cc->count() > 0 ? o->cornerCutting : cardsMoveRule(o->models);
+                learning::MovingAIReport rep;
+                ds = learning::datasetFromMovingAI(o->map, o->scen, o->maxTasks, rule, &rep);
                 source = o->scen;
+                std::printf("%s: %zu tasks (%s corner cutting%s); dropped %zu unreachable and %zu with start = goal; "
+                            "%zu expert costs differ from the scenario's optimal length\n",
+                            o->scen.c_str(), rep.tasks, rule ? "with" : "without",
+                            cc->count() > 0 ? ", --corner-cutting" : ", from the models' cards", rep.unreachable,
+                            rep.trivial, rep.lengthMismatch);
             }
             else
                 throw InputError("avin eval", "", "give --data, or --map and --scen");
+            if (!o->crossWorld)
+                for (const auto &path : o->models)
+                    checkModelWorld(path, ds.cornerCutting, source);
             nlohmann::json out;
             out["data"] = source;
             out["valid_actions_only"] = o->e.validActionsOnly;

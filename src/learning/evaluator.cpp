@@ -223,7 +223,8 @@ namespace avin::learning
         return m;
     }
 
-    data::Dataset datasetFromMovingAI(const std::string &mapPath, const std::string &scenPath, int maxTasks)
+    data::Dataset datasetFromMovingAI(const std::string &mapPath, const std::string &scenPath, int maxTasks,
+                                      bool cornerCutting, MovingAIReport *report)
     {
         if (maxTasks < 0)
             throw InputError("--max-tasks", "", "must be >= 0 (0 = all), got " + std::to_string(maxTasks));
@@ -232,14 +233,16 @@ namespace avin::learning
         data::Dataset ds;
         ds.kind = data::DatasetKind::Grid2D;
         ds.size = std::max(map.width(), map.height());
-        const search::Grid2DEnvironment env(map, false);
-        search::AStar<search::Grid2DEnvironment> astar(env);
-        int used = 0;
-        for (std::size_t i = 0; i < entries.size() && (maxTasks <= 0 || used < maxTasks); ++i)
+        ds.cornerCutting = cornerCutting;
+        const search::Grid2DEnvironment env(map, cornerCutting);
+        search::AStar<search::Grid2DEnvironment> dijkstra(env);
+        MovingAIReport rep;
+        for (std::size_t i = 0; i < entries.size() && (maxTasks <= 0 || rep.tasks < std::size_t(maxTasks)); ++i)
         {
             const auto &e = entries[i];
+            const std::string line = "line " + std::to_string(i + 2);
             if (e.mapWidth != map.width() || e.mapHeight != map.height())
-                throw InputError(scenPath, "line " + std::to_string(i + 2),
+                throw InputError(scenPath, line,
                                  "map size " + std::to_string(e.mapWidth) + "x" + std::to_string(e.mapHeight) +
                                      " differs from " + mapPath + "'s " + std::to_string(map.width()) + "x" +
                                      std::to_string(map.height()));
@@ -247,24 +250,38 @@ namespace avin::learning
             e.startCell(sx, sy);
             e.goalCell(gx, gy);
             if (!env.isFree(sx, sy) || !env.isFree(gx, gy))
-                throw InputError(scenPath, "line " + std::to_string(i + 2), "start or goal is blocked or outside the map");
+                throw InputError(scenPath, line, "start or goal is blocked or outside the map");
             if (sx == gx && sy == gy)
+            {
+                ++rep.trivial;
                 continue;
-            const auto r = astar.solve(env.stateId(sx, sy), env.stateId(gx, gy), search::OctileHeuristic2D{&env, gx, gy});
-            if (!r.found)
+            }
+            // The generator's expert: the Dijkstra tree from the start (its tie-breaking), not A*'s.
+            const int goal = env.stateId(gx, gy);
+            dijkstra.solve(env.stateId(sx, sy), [goal](int s) { return s == goal; }, search::ZeroHeuristic{});
+            if (!dijkstra.isClosed(goal))
+            {
+                ++rep.unreachable;
                 continue;
+            }
             data::Environment en;
             en.map = map;
             en.start = data::Pose{sx, sy, 0};
             data::Task t;
             t.goal = data::Pose{gx, gy, 0};
-            t.cost = r.cost;
-            for (int s : r.path)
+            t.cost = dijkstra.cost(goal);
+            if (e.optimalLength > 0 && std::abs(t.cost - e.optimalLength) <= 1e-4 * e.optimalLength)
+                t.cost = e.optimalLength;
+            else if (e.optimalLength > 0)
+                ++rep.lengthMismatch;
+            for (int s : dijkstra.pathTo(goal))
                 t.path.push_back(data::Pose{env.cellX(s), env.cellY(s), 0});
             en.tasks.push_back(std::move(t));
             ds.environments.push_back(std::move(en));
-            ++used;
+            ++rep.tasks;
         }
+        if (report)
+            *report = rep;
         return ds;
     }
 }  // namespace avin::learning

@@ -591,3 +591,36 @@ TEST(ModelFiles, CardsNestedTooDeepAreRefusedBeforeTheyAreRewritten)
     std::ofstream(model + ".json", std::ios::trunc) << "{\"note\": \"" << std::string(200, '[') << "\\\"\", \"dataset\": {\"corner_cutting\": true}}";
     EXPECT_EQ(cardCornerCutting(model), std::optional<bool>(true));
 }
+
+TEST(Evaluation, MovingAITasksFollowTheMoveRuleAndSayWhatWasDropped)
+{
+    // Row 0 (MovingAI counts rows from the top): ".@..", row 1: "@...". From (0,0) to (1,1) only a
+    // diagonal between two blocked cells leads: a path with corner cutting, none without.
+    const auto dir = tempDir();
+    std::ofstream(dir / "m.map") << "type octile\nheight 2\nwidth 4\nmap\n.@..\n@...\n";
+    std::ofstream(dir / "m.scen") << "version 1\n"
+                                  << "0\tm.map\t4\t2\t0\t0\t1\t1\t1.41421356\n"  // corner cut only
+                                  << "0\tm.map\t4\t2\t2\t0\t3\t1\t1.41421356\n"  // a free diagonal
+                                  << "0\tm.map\t4\t2\t3\t0\t3\t0\t0\n"           // start = goal
+                                  << "0\tm.map\t4\t2\t2\t0\t1\t1\t5\n";          // a wrong optimal length
+    const std::string map = (dir / "m.map").string(), scen = (dir / "m.scen").string();
+    MovingAIReport plain, cut;
+    const auto a = datasetFromMovingAI(map, scen, 0, false, &plain);
+    EXPECT_FALSE(a.cornerCutting);
+    EXPECT_EQ(plain.tasks, 2u);
+    EXPECT_EQ(plain.unreachable, 1u);
+    EXPECT_EQ(plain.trivial, 1u);
+    EXPECT_EQ(plain.lengthMismatch, 1u);
+    ASSERT_EQ(a.environments.size(), 2u);
+    EXPECT_DOUBLE_EQ(a.environments[0].tasks[0].cost, 1.41421356);  // the scenario's length, as agreed
+    EXPECT_NEAR(a.environments[1].tasks[0].cost, 2.0, 1e-12);        // the expert's (no diagonal past a corner), not 5
+    const auto b = datasetFromMovingAI(map, scen, 0, true, &cut);
+    EXPECT_TRUE(b.cornerCutting);
+    EXPECT_EQ(cut.tasks, 3u);
+    EXPECT_EQ(cut.unreachable, 0u);
+    ASSERT_EQ(b.environments.size(), 3u);
+    EXPECT_EQ(b.environments[0].tasks[0].path.size(), 2u);  // the corner-cutting diagonal
+    // The expert path is the dataset generator's: the Dijkstra tree from the start.
+    for (const auto &env : b.environments)
+        EXPECT_EQ(env.tasks[0].path.front(), env.start);
+}

@@ -99,6 +99,17 @@ TRAIN=(train --arch VIN --size 16 --features 8 --val d/grid2d_16_val.avds --out 
 expect2 resume-other-data  "other training data" "$AVIN" "${TRAIN[@]}" --epochs 2 --train d/grid2d_16_val.avds
 expect2 checkpoint-loop    "loop"            "$AVIN" "${TRAIN[@]}" --epochs 1 --train "$DATA" --checkpoint loop
 
+# --- the 2D move rule of avin eval ---
+expect2 eval-cross-world   "corner cutting"  "$AVIN" eval --model "$ROOT/models/avin2d_grid2d_32_f64_cc.pt" --data "$DATA"
+printf 'type octile\nheight 2\nwidth 4\nmap\n.@..\n@...\n' > m.map
+printf 'version 1\n0\tm.map\t4\t2\t0\t0\t1\t1\t1.41421356\n0\tm.map\t4\t2\t2\t0\t3\t1\t1.41421356\n' > m.scen
+if timeout 60 "$AVIN" eval --model t.pt --map m.map --scen m.scen --timed 0 > out.txt 2>&1 &&
+   grep -qF "1 tasks (without corner cutting, from the models' cards); dropped 1 unreachable" out.txt; then
+  echo "ok   eval-movingai-rule-from-card"
+else
+  echo "FAIL eval-movingai-rule-from-card:"; tail -c 600 out.txt; echo; failures=$((failures + 1))
+fi
+
 # --- avin_benchmark ---
 cfg() {  # cfg FILE PLANNER-LINES...
   local f=$1; shift

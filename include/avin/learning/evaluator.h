@@ -97,7 +97,20 @@ namespace avin::learning
 
     EvalMetrics evaluate(const Model &model, const data::Dataset &ds, const EvalOptions &options);
 
-    /** A dataset built from MovingAI .map + .scen files (start/goal from each scenario line; the
-     *  expert cost is recomputed on our 8-connected grid without corner cutting). */
-    data::Dataset datasetFromMovingAI(const std::string &mapPath, const std::string &scenPath, int maxTasks = 0);
+    /** What datasetFromMovingAI did with the scenario lines it read. */
+    struct MovingAIReport
+    {
+        std::size_t tasks{0};           ///< lines that became tasks
+        std::size_t unreachable{0};     ///< dropped: no path under the move rule
+        std::size_t trivial{0};         ///< dropped: start = goal
+        std::size_t lengthMismatch{0};  ///< the expert's cost differs from the .scen optimal length
+    };
+
+    /** A MovingAI map + scenario as a 2D dataset of single-task environments, under the move rule
+     *  @p cornerCutting (recorded in the dataset). The expert path is the dataset generator's (the
+     *  Dijkstra tree from the start, the same tie-breaking); a task's optimal cost is the .scen
+     *  optimal length when the expert agrees with it (to 1e-4 relative), else the expert's, and
+     *  the disagreements are counted in @p report, as are the dropped lines. */
+    data::Dataset datasetFromMovingAI(const std::string &mapPath, const std::string &scenPath, int maxTasks,
+                                      bool cornerCutting, MovingAIReport *report = nullptr);
 }  // namespace avin::learning
