@@ -63,4 +63,15 @@ namespace avin_fuzz
     {
         return writeInput(name, reinterpret_cast<const std::uint8_t *>(bytes.data()), bytes.size());
     }
+
+    /** True when AVIN_FUZZ_RAW=1: targets that fix up a checksum or CRC before parsing (so that
+     *  mutations reach the parser) leave the input as it is. */
+    inline bool rawMode()
+    {
+        static const bool raw = [] {
+            const char *v = std::getenv("AVIN_FUZZ_RAW");
+            return v && std::string(v) == "1";
+        }();
+        return raw;
+    }
 }  // namespace avin_fuzz

@@ -17,22 +17,10 @@
 #include "avin/grid/error.h"
 #include "fuzz_common.h"
 
-namespace
-{
-    bool rawMode()
-    {
-        static const bool raw = [] {
-            const char *v = std::getenv("AVIN_FUZZ_RAW");
-            return v && std::string(v) == "1";
-        }();
-        return raw;
-    }
-}  // namespace
-
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size)
 {
     std::string bytes(reinterpret_cast<const char *>(data), size);
-    if (!rawMode() && bytes.size() >= 16)
+    if (!avin_fuzz::rawMode() && bytes.size() >= 16)
     {
         const std::uint64_t h = avin::data::datasetChecksum(bytes.data(), bytes.size() - 8);
         std::memcpy(bytes.data() + bytes.size() - 8, &h, 8);  // little-endian, as the format

@@ -19,18 +19,10 @@
 
 #include "avin/grid/error.h"
 #include "avin/learning/archive_check.h"
+#include "fuzz_common.h"
 
 namespace
 {
-    bool rawMode()
-    {
-        static const bool raw = [] {
-            const char *v = std::getenv("AVIN_FUZZ_RAW");
-            return v && std::string(v) == "1";
-        }();
-        return raw;
-    }
-
     std::uint64_t le(const std::string &b, std::size_t at, int n)
     {
         std::uint64_t v = 0;
@@ -83,7 +75,7 @@ namespace
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size)
 {
     std::string bytes(reinterpret_cast<const char *>(data), size);
-    if (!rawMode())
+    if (!avin_fuzz::rawMode())
         fixCrcs(bytes);
     try
     {
