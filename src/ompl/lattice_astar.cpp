@@ -266,10 +266,12 @@ namespace avin::planning
     {
         const auto &env = *world_->lattice;
         const auto t0 = std::chrono::steady_clock::now();
-        const search::SE2Heuristic h(env, q.goal.ix, q.goal.iy, q.goal.heading, heuristic_);
+        const search::SE2Heuristic h(env, q.goal.ix, q.goal.iy, q.goal.heading, heuristic_, q.options.stop);
         heuristicTime_ = detail::secondsSince(t0);
-        const auto t1 = std::chrono::steady_clock::now();
+        if (h.stopped())  // the time limit came during the 2D field (a huge map): no search
+            return stoppedOutcome();
         LatticeOutcome out;
+        const auto t1 = std::chrono::steady_clock::now();
         out.result = astar_->solve(q.startId, q.isGoal, h, q.options);
         searchTime_ = detail::secondsSince(t1);
         out.ids = out.result.found ? out.result.path : astar_->pathTo(*q.nearest);

@@ -315,7 +315,8 @@ namespace avin::search
         return *anyHeadingCache_->relaxed;
     }
 
-    SE2Heuristic::SE2Heuristic(const SE2LatticeEnvironment &env, int goalX, int goalY, int goalHeading, Kind kind)
+    SE2Heuristic::SE2Heuristic(const SE2LatticeEnvironment &env, int goalX, int goalY, int goalHeading, Kind kind,
+                               const std::function<bool()> &stop)
       : env_(&env),
         goalX_(goalX),
         goalY_(goalY),
@@ -334,13 +335,11 @@ namespace avin::search
         {
             // Dijkstra over the relaxed 2D space (see relaxedGrid2D), cached in the environment.
             const Grid2DEnvironment &relaxed = env.relaxedGrid2D();
-            if (!relaxed.isFree(goalX, goalY))
-                field_.assign(static_cast<std::size_t>(relaxed.numStates()), INFINITE_COST);
-            else
+            field_ = costToGoField2D(relaxed, goalX, goalY, stop);
+            if (field_.empty())
             {
-                AStar<Grid2DEnvironment> search(relaxed);
-                search.dijkstra(relaxed.stateId(goalX, goalY));
-                search.costField(field_);
+                stopped_ = true;
+                field_.assign(static_cast<std::size_t>(relaxed.numStates()), 0.0);
             }
         }
     }

@@ -254,6 +254,27 @@ TEST(OmplLatticeAStar, TerminationConditionStopsTheSearch)
     EXPECT_EQ(ss.solve(ob::PlannerTerminationCondition([] { return true; })), ob::PlannerStatus::TIMEOUT);
 }
 
+TEST(OmplLatticeAStar, TheHeuristicFieldStopsWithTheTerminationCondition)
+{
+    // A 600 x 600 map: the dijkstra2d_turn field covers 360,000 cells and polls the condition every
+    // 65,536 of them, so a condition that fires at its second poll ends the query before any search.
+    avin::grid::OccupancyGrid g(600, 600, 0.2);
+    FootprintProblem p(g, avin::grid::Footprint::centauro());
+    og::SimpleSetup ss(p.spaceInformation());
+    ss.setStartAndGoalStates(p.latticeState(3, 3, 0), p.latticeState(590, 590, 8));
+    auto planner = std::make_shared<LatticeAStar>(ss.getSpaceInformation());
+    ss.setPlanner(planner);
+    ss.setup();
+    int checks = 0;
+    const auto status = ss.solve(ob::PlannerTerminationCondition([&checks] { return ++checks > 2; }));
+    EXPECT_EQ(status, ob::PlannerStatus::TIMEOUT) << status.asString();
+    EXPECT_EQ(planner->getExpansions(), 0u);
+    EXPECT_EQ(checks, 3);
+    // With time, the same query is solved.
+    planner->clear();
+    EXPECT_EQ(ss.solve(60.0), ob::PlannerStatus::EXACT_SOLUTION);
+}
+
 TEST(OmplLatticeAStar, ApproximateWhenTheGoalIsUnreachable)
 {
     avin::grid::OccupancyGrid g(32, 32, 0.2);

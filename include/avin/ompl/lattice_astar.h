@@ -111,6 +111,14 @@ namespace avin::planning
             std::vector<int> ids;
             double cost{search::INFINITE_COST};
         };
+        /** \brief The outcome of a query whose time limit came while its heuristic field was being
+            built (no search ran): solve() reports TIMEOUT. */
+        static LatticeOutcome stoppedOutcome()
+        {
+            LatticeOutcome out;
+            out.result.stopped = true;
+            return out;
+        }
         /** \brief The search itself (A* with the configured heuristic and weight); derived planners
             replace it (AVINGuidedSearch). Sets the heuristic time. */
         virtual LatticeOutcome searchLattice(const LatticeQuery &query);

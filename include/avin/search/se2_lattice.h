@@ -14,6 +14,7 @@
 // state at construction, so a search does no collision checks.
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -279,9 +280,18 @@ namespace avin::search
             Dijkstra2D,       ///< obstacle-aware 2D cost-to-go over any-heading-free cells
             Dijkstra2DTurn,   ///< max(...) of the above: 2D field + turn cost (the strongest classical one)
         };
-        /** Builds the heuristic for a goal pose; the Dijkstra kinds run one 2D Dijkstra over the map. */
-        SE2Heuristic(const SE2LatticeEnvironment &env, int goalX, int goalY, int goalHeading, Kind kind);
-        SE2Heuristic(const SE2LatticeEnvironment &&, int, int, int, Kind) = delete;  // would dangle
+        /** Builds the heuristic for a goal pose; the Dijkstra kinds run one 2D Dijkstra over the map
+         *  (costToGoField2D), which polls @p stop (a planner's termination condition): when it fires,
+         *  stopped() is true and the heuristic is 0 (admissible, but the caller should give up). */
+        SE2Heuristic(const SE2LatticeEnvironment &env, int goalX, int goalY, int goalHeading, Kind kind,
+                     const std::function<bool()> &stop = {});
+        SE2Heuristic(const SE2LatticeEnvironment &&, int, int, int, Kind, const std::function<bool()> & = {}) = delete;
+
+        /** True when @p stop ended the 2D Dijkstra before the field was complete. */
+        bool stopped() const
+        {
+            return stopped_;
+        }
 
         double operator()(int s) const
         {
@@ -334,5 +344,6 @@ namespace avin::search
         detail::FastDivU32 widthDiv_;
         std::vector<double> turn_;  ///< per heading: turnCost * headingDistance(h, goalHeading)
         std::vector<double> field_;
+        bool stopped_{false};
     };
 }  // namespace avin::search
