@@ -357,43 +357,43 @@ namespace avin::learning
         std::error_code noCheckpoint;  // a dangling or looping symlink still "exists": openArchive names its problem
         if (o.resume && std::filesystem::exists(std::filesystem::symlink_status(ckpt, noCheckpoint)))
             guardArchiveRead(ckpt, "corrupted checkpoint", [&] {
-            torch::serialize::InputArchive a;
-            openArchive(a, ckpt, "checkpoint");
-            c10::IValue v;
-            if (!a.try_read("fingerprint", v) || !v.isString())
-                throw InputError(ckpt, "fingerprint", "not an AVIN training checkpoint");
-            if (v.toStringRef() != fp)
-                throw InputError(ckpt, "fingerprint",
-                                 "was written with other options (" + v.toStringRef() + "); now: " + fp +
-                                     ". Use the same options or another --checkpoint");
-            checkCheckpointData(a, ckpt, trainSet);
-            copyParameters(*readNetwork(a, ckpt, &o.network)->net, *impl->net, ckpt);
-            torch::serialize::InputArchive oa;
-            a.read("optimizer", oa);
-            optimizer->load(oa);
-            auto readD = [&](const char *k) {
-                c10::IValue x;
-                a.read(k, x);
-                return x.toDouble();
-            };
-            startEpoch = static_cast<int>(readD("epoch"));
-            cpuBefore = readD("cpu_seconds");
-            wallBefore = readD("wall_seconds");
-            sum.bestSuccess = readD("best_success");
-            sum.bestAccuracy = readD("best_accuracy");
-            sum.bestEpoch = static_cast<int>(readD("best_epoch"));
-            // Checkpoints written before the history was kept have none: it starts here.
-            c10::IValue h;
-            if (a.try_read("history", h) && h.isString())
-                history = h.toStringRef();
-            if (o.weightAverageDecay > 0)
-            {
-                torch::serialize::InputArchive avg;
-                if (!a.try_read("weight_average", avg))
-                    throw InputError(ckpt, "weight_average", "missing (the fingerprint says the run averages weights)");
-                averages.load(avg, *impl->net, ckpt);
-            }
-            std::fprintf(stderr, "resuming %s at epoch %d (%.0f s CPU so far)\n", ckpt.c_str(), startEpoch, cpuBefore);
+                torch::serialize::InputArchive a;
+                openArchive(a, ckpt, "checkpoint");
+                c10::IValue v;
+                if (!a.try_read("fingerprint", v) || !v.isString())
+                    throw InputError(ckpt, "fingerprint", "not an AVIN training checkpoint");
+                if (v.toStringRef() != fp)
+                    throw InputError(ckpt, "fingerprint",
+                                     "was written with other options (" + v.toStringRef() + "); now: " + fp +
+                                         ". Use the same options or another --checkpoint");
+                checkCheckpointData(a, ckpt, trainSet);
+                copyParameters(*readNetwork(a, ckpt, &o.network)->net, *impl->net, ckpt);
+                torch::serialize::InputArchive oa;
+                a.read("optimizer", oa);
+                optimizer->load(oa);
+                auto readD = [&](const char *k) {
+                    c10::IValue x;
+                    a.read(k, x);
+                    return x.toDouble();
+                };
+                startEpoch = static_cast<int>(readD("epoch"));
+                cpuBefore = readD("cpu_seconds");
+                wallBefore = readD("wall_seconds");
+                sum.bestSuccess = readD("best_success");
+                sum.bestAccuracy = readD("best_accuracy");
+                sum.bestEpoch = static_cast<int>(readD("best_epoch"));
+                // Checkpoints written before the history was kept have none: it starts here.
+                c10::IValue h;
+                if (a.try_read("history", h) && h.isString())
+                    history = h.toStringRef();
+                if (o.weightAverageDecay > 0)
+                {
+                    torch::serialize::InputArchive avg;
+                    if (!a.try_read("weight_average", avg))
+                        throw InputError(ckpt, "weight_average", "missing (the fingerprint says the run averages weights)");
+                    averages.load(avg, *impl->net, ckpt);
+                }
+                std::fprintf(stderr, "resuming %s at epoch %d (%.0f s CPU so far)\n", ckpt.c_str(), startEpoch, cpuBefore);
             });
         else if (!o.initWeights.empty())
             initialiseFrom(o.initWeights, *impl);
