@@ -20,7 +20,7 @@ echo "== OMPL benchmark: benchmarks/configs/default.cfg (about 2-3 minutes) =="
 
 AVIN="$ROOT/build/src/avin"
 echo "== dataset: 2D random obstacles, 32x32, 50/10/10 environments x 7 tasks =="
-"$AVIN" generate --kind grid2d --size 32 --train 50 --val 10 --test 10 --seed 1 --out "$OUT/data"
+"$AVIN" generate --kind grid2d --size 32 --train 50 --val 10 --test 10 --seed 1 --out "$OUT/data" --force  # rerun: same files
 "$AVIN" show "$OUT/data/grid2d_32_train.avds" --index 0 --png "$OUT/dataset_grid2d_32.png"
 echo "== one 2D and one SE(2) (Centauro footprint) query on maps/depot.yaml =="
 "$AVIN" plan --map "$ROOT/maps/depot.yaml" --mode 2d --start 2,2 --goal 25,12 --png "$OUT/plan_depot_2d.png"
