@@ -1,11 +1,8 @@
 #include "avin/learning/model.h"
 
-#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
-
-#include <nlohmann/json.hpp>
 
 #include "avin/grid/atomic_file.h"
 #include "avin/grid/error.h"
@@ -130,14 +127,7 @@ namespace avin::learning
 
     std::string firstLine(const std::string &text)
     {
-        std::string out;
-        for (char c : text)
-        {
-            if (c == '\n' || out.size() >= 300)
-                break;
-            out += (c >= 0x20 && c < 0x7f) ? c : '?';
-        }
-        return out;
+        return printableText(text.substr(0, text.find('\n')), 300);
     }
 
     void openArchive(torch::serialize::InputArchive &archive, const std::string &path, const std::string &what)
