@@ -46,6 +46,7 @@
 #include <regex>
 #include <string>
 #include <utility>
+#include <tuple>
 #include <vector>
 
 #include "avin/grid/footprint.h"
@@ -753,6 +754,9 @@ namespace
                                                    "boost_amortised/dijkstra2d_turn_prebuilt",
                                                    "boost_implicit/dijkstra2d_turn_prebuilt",
                                                    "heuristic_build/dijkstra2d_turn",
+                                                   "ours/dijkstra2d_turn_lazy",
+                                                   "ours/footprint2d_turn",
+                                                   "ours/footprint2d_turn_lazy",
                                                    "boost/start_is_goal",
                                                    "ours/start_is_goal",
                                                    "env_build/lattice"};
@@ -925,6 +929,28 @@ namespace
             cost = r.cost;
             return r.stats.expansions;
         });
+        // The planners' way: the field searched lazily, towards the start, as the search asks for it;
+        // and the footprint-aware relaxation (the world's move masks are built once, at setup).
+        for (const auto &[variant, kind, evaluation] :
+             {std::tuple{"ours/dijkstra2d_turn_lazy", Kind::Dijkstra2DTurn, search::SE2Heuristic::Evaluation::Lazy},
+              std::tuple{"ours/footprint2d_turn", Kind::Footprint2DTurn, search::SE2Heuristic::Evaluation::Complete},
+              std::tuple{"ours/footprint2d_turn_lazy", Kind::Footprint2DTurn, search::SE2Heuristic::Evaluation::Lazy}})
+        {
+            if (!selected(prefix + variant))
+                continue;
+            for (auto &m : sc.maps)
+                m->env.footprintMoveMasks();
+            const Kind k = kind;
+            const auto e = evaluation;
+            registerVariant(prefix + variant, sc.queries, [&sc, k, e](std::size_t i, double &cost) {
+                const Query &q = sc.queries[i];
+                MapSE2 &m = *sc.maps[q.map];
+                const search::SE2Heuristic h(m.env, q.gx, q.gy, q.gh, k, {}, e, q.start);
+                const auto r = m.astar.solve(q.start, q.goal, h);
+                cost = r.cost;
+                return r.stats.expansions;
+            });
+        }
         // ... but show the search alone too (the same heuristic, built at setup), and the build alone.
         registerVariant(prefix + "ours/dijkstra2d_turn_prebuilt", sc.queries, [&sc](std::size_t i, double &cost) {
             const Query &q = sc.queries[i];

@@ -72,7 +72,7 @@ namespace avin::cli
             "--resolution", o->resolution,
             "plan at this cell size [m], at least the map's; the map is resampled conservatively (default: the map's "
             "for 2d, 0.2 for se2)");
-        cmd->add_option("--heuristic", o->heuristic, "se2: zero | octile | octile_turn | dijkstra2d | dijkstra2d_turn")
+        cmd->add_option("--heuristic", o->heuristic, "se2: zero | octile | octile_turn | dijkstra2d | dijkstra2d_turn | footprint2d | footprint2d_turn")
             ->capture_default_str();
         cmd->add_option("--footprint", o->footprint, "se2: footprint YAML (default: Centauro)");
         cmd->add_flag("--corner-cutting", o->cornerCutting, "2d: allow diagonal moves past obstacle corners");

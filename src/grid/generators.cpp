@@ -1,6 +1,8 @@
 #include "avin/grid/generators.h"
 
 #include <algorithm>
+#include <array>
+#include <utility>
 #include <vector>
 
 #include "avin/grid/error.h"
@@ -101,6 +103,132 @@ namespace avin::grid
                 carve(ax, ay, corridorWidth, 2 * corridorWidth + 1);
             stack.emplace_back(nx, ny);
         }
+        return g;
+    }
+
+    namespace
+    {
+        /** Splits [0, size) into walls and spans: wall (2 cells), span, wall, span, ..., wall; the spans
+         *  are 24..47 cells, the last one takes what is left (at least 24 when there is room for one). */
+        std::vector<std::pair<int, int>> roomSpans(int size, Rng &rng)
+        {
+            constexpr int WALL = 2, MIN_SPAN = 24, MAX_SPAN = 48;
+            std::vector<std::pair<int, int>> spans;  // [begin, end) of each room's interior
+            int at = WALL;
+            while (size - WALL - at >= MIN_SPAN)
+            {
+                int span = static_cast<int>(rng.uniformInt(MIN_SPAN, MAX_SPAN));
+                if (size - WALL - (at + span + WALL) < MIN_SPAN)
+                    span = size - WALL - at;  // the rest: no room for another one after it
+                spans.emplace_back(at, at + span);
+                at += span + WALL;
+            }
+            return spans;
+        }
+    }  // namespace
+
+    OccupancyGrid generateRooms(int size, std::uint64_t seed)
+    {
+        if (size < 28 || size > 4096)
+            throw InputError("generateRooms: size " + std::to_string(size) + " outside 28..4096");
+        Rng rng(seed);
+        const auto xs = roomSpans(size, rng), ys = roomSpans(size, rng);
+        const int nx = static_cast<int>(xs.size()), ny = static_cast<int>(ys.size());
+        OccupancyGrid g(size, size, 1.0, 0.0, 0.0, OccupancyGrid::OCCUPIED);
+        auto fill = [&g](int x0, int y0, int x1, int y1, bool occupied) {
+            for (int y = y0; y < y1; ++y)
+                for (int x = x0; x < x1; ++x)
+                    g.set(x, y, occupied);
+        };
+        for (const auto &[y0, y1] : ys)
+            for (const auto &[x0, x1] : xs)
+                fill(x0, y0, x1, y1, false);
+        // Doors: a random spanning tree of the room grid (randomised Prim over the walls), then extra
+        // doors in about one of five of the remaining walls. A door is a gap in the 2-cell wall.
+        struct Wall
+        {
+            int room, other;  // room indices iy * nx + ix
+            bool vertical;    // between horizontally adjacent rooms
+        };
+        std::vector<Wall> walls;
+        for (int iy = 0; iy < ny; ++iy)
+            for (int ix = 0; ix < nx; ++ix)
+            {
+                if (ix + 1 < nx)
+                    walls.push_back({iy * nx + ix, iy * nx + ix + 1, true});
+                if (iy + 1 < ny)
+                    walls.push_back({iy * nx + ix, (iy + 1) * nx + ix, false});
+            }
+        std::vector<int> component(static_cast<std::size_t>(nx * ny));
+        for (std::size_t i = 0; i < component.size(); ++i)
+            component[i] = static_cast<int>(i);
+        auto root = [&component](int i) {
+            while (component[static_cast<std::size_t>(i)] != i)
+                i = component[static_cast<std::size_t>(i)] = component[static_cast<std::size_t>(component[static_cast<std::size_t>(i)])];
+            return i;
+        };
+        for (std::size_t i = walls.size(); i > 1; --i)  // Fisher-Yates
+            std::swap(walls[i - 1], walls[static_cast<std::size_t>(rng.uniformInt(0, static_cast<std::int64_t>(i)))]);
+        std::vector<std::array<int, 4>> doors;  // x0, y0, x1, y1 of each gap, to keep furniture away
+        for (const Wall &w : walls)
+        {
+            const bool tree = root(w.room) != root(w.other);
+            if (!tree && rng.uniformInt(0, 5) != 0)
+                continue;
+            component[static_cast<std::size_t>(root(w.room))] = root(w.other);
+            const int ix = w.room % nx, iy = w.room / nx;
+            const int width = static_cast<int>(rng.uniformInt(5, 9));
+            if (w.vertical)
+            {
+                const auto [y0, y1] = ys[static_cast<std::size_t>(iy)];
+                const int at = y0 + static_cast<int>(rng.uniformInt(0, y1 - y0 - width + 1));
+                doors.push_back({xs[static_cast<std::size_t>(ix)].second, at, xs[static_cast<std::size_t>(ix) + 1].first, at + width});
+            }
+            else
+            {
+                const auto [x0, x1] = xs[static_cast<std::size_t>(ix)];
+                const int at = x0 + static_cast<int>(rng.uniformInt(0, x1 - x0 - width + 1));
+                doors.push_back({at, ys[static_cast<std::size_t>(iy)].second, at + width, ys[static_cast<std::size_t>(iy) + 1].first});
+            }
+            fill(doors.back()[0], doors.back()[1], doors.back()[2], doors.back()[3], false);
+        }
+        // Furniture, at least 6 cells from every door (so no doorway is plugged).
+        constexpr int DOOR_CLEARANCE = 6;
+        for (const auto &[y0, y1] : ys)
+            for (const auto &[x0, x1] : xs)
+            {
+                const auto count = rng.uniformInt(0, 4);
+                for (std::int64_t k = 0; k < count; ++k)
+                {
+                    const int w = static_cast<int>(rng.uniformInt(2, 9)), h = static_cast<int>(rng.uniformInt(2, 9));
+                    const int fx = x0 + static_cast<int>(rng.uniformInt(0, std::max(1, x1 - x0 - w)));
+                    const int fy = y0 + static_cast<int>(rng.uniformInt(0, std::max(1, y1 - y0 - h)));
+                    bool nearDoor = false;
+                    for (const auto &d : doors)
+                        nearDoor = nearDoor || (fx < d[2] + DOOR_CLEARANCE && fx + w > d[0] - DOOR_CLEARANCE &&
+                                                fy < d[3] + DOOR_CLEARANCE && fy + h > d[1] - DOOR_CLEARANCE);
+                    if (!nearDoor)
+                        fill(fx, fy, std::min(x1, fx + w), std::min(y1, fy + h), true);
+                }
+            }
+        return g;
+    }
+
+    OccupancyGrid generateClutter(int size, std::uint64_t seed)
+    {
+        if (size < 16 || size > 4096)
+            throw InputError("generateClutter: size " + std::to_string(size) + " outside 16..4096");
+        RandomRectanglesParams p;
+        p.minObstacles = size * size / 140;
+        p.maxObstacles = size * size / 100 + 1;
+        p.minSide = 1;
+        p.maxSide = 7;
+        OccupancyGrid g = generateRandomRectangles(size, p, seed);
+        constexpr int BORDER = 3;
+        for (int y = 0; y < size; ++y)
+            for (int x = 0; x < size; ++x)
+                if (x < BORDER || y < BORDER || x >= size - BORDER || y >= size - BORDER)
+                    g.set(x, y, false);
         return g;
     }
 }  // namespace avin::grid

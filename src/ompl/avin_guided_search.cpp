@@ -207,9 +207,8 @@ namespace avin::planning
             return rolloutThenRepair(q);
         const auto &env = *world_->lattice;
         const auto t0 = std::chrono::steady_clock::now();
-        const search::SE2Heuristic h(env, q.goal.ix, q.goal.iy, q.goal.heading, heuristic_, q.options.stop);
-        if (h.stopped())
-            return stoppedOutcome();
+        const search::SE2Heuristic h(env, q.goal.ix, q.goal.iy, q.goal.heading, heuristic_, q.options.stop,
+                                     search::SE2Heuristic::Evaluation::Lazy, q.startId);
         // The guide: the AVIN value map over the any-heading-free cells, plus the turn cost to the
         // goal heading (octile_turn - octile, both closed-form).
         std::shared_ptr<const learning::ValueMap> valueMap;
@@ -257,6 +256,9 @@ namespace avin::planning
                 out.cost = astar_->cost(out.ids.back());
         }
         searchTime_ = detail::secondsSince(t1);
+        fieldCells_ = h.fieldExpansions();
+        if (h.stopped() && !out.result.found)  // the time limit came while the anchor's field grew
+            return stoppedOutcome();
         return out;
     }
 
@@ -271,13 +273,14 @@ namespace avin::planning
         const auto t0 = std::chrono::steady_clock::now();
         // The focal search's anchor, and the rollout's measure of progress: dijkstra2d_turn whatever
         // the anchor (a weak anchor such as "zero" would make every rollout look stalled).
-        const search::SE2Heuristic h(env, q.goal.ix, q.goal.iy, q.goal.heading, heuristic_, q.options.stop);
+        const auto lazy = search::SE2Heuristic::Evaluation::Lazy;
+        const search::SE2Heuristic h(env, q.goal.ix, q.goal.iy, q.goal.heading, heuristic_, q.options.stop, lazy,
+                                     q.startId);
         std::unique_ptr<search::SE2Heuristic> strongest;
-        if (heuristic_ != search::SE2Heuristic::Kind::Dijkstra2DTurn && !h.stopped())
-            strongest = std::make_unique<search::SE2Heuristic>(
-                env, q.goal.ix, q.goal.iy, q.goal.heading, search::SE2Heuristic::Kind::Dijkstra2DTurn, q.options.stop);
-        if (h.stopped() || (strongest && strongest->stopped()))
-            return stoppedOutcome();
+        if (heuristic_ != search::SE2Heuristic::Kind::Dijkstra2DTurn)
+            strongest = std::make_unique<search::SE2Heuristic>(env, q.goal.ix, q.goal.iy, q.goal.heading,
+                                                               search::SE2Heuristic::Kind::Dijkstra2DTurn,
+                                                               q.options.stop, lazy, q.startId);
         const search::SE2Heuristic &progressH = strongest ? *strongest : h;
         heuristicTime_ = detail::secondsSince(t0);
 

@@ -249,8 +249,11 @@ namespace avin::planning
                         p.generate = ProblemConfig::Generate{};
                     if (key == "generate.kind")
                     {
-                        if (v.value != "grid2d" && v.value != "maze2d" && v.value != "se2")
-                            fail(v.line, "generate.kind '" + v.value + "' (known: grid2d, maze2d, se2)");
+                        if (v.value != "grid2d" && v.value != "maze2d" && v.value != "se2" && v.value != "rooms" &&
+                            v.value != "corridors" && v.value != "clutter")
+                            fail(v.line, "generate.kind '" + v.value +
+                                             "' (known: grid2d, maze2d, se2; SE(2) worlds with one far query each: "
+                                             "rooms, corridors, clutter)");
                         p.generate->kind = v.value;
                     }
                     else if (key == "generate.size")
@@ -285,7 +288,9 @@ namespace avin::planning
                         fail(L, "[problem] generate.kind is required for a generated problem set");
                     if (p.start || p.goal || !p.world.empty())
                         fail(L, "[problem] a generated problem set takes no world, start or goal");
-                    if (p.generate->kind != "se2" && p.statespace == "se2" && !seen_.count("statespace"))
+                    const bool se2World = p.generate->kind == "se2" || p.generate->kind == "rooms" ||
+                                          p.generate->kind == "corridors" || p.generate->kind == "clutter";
+                    if (!se2World && p.statespace == "se2" && !seen_.count("statespace"))
                         p.statespace = "realvector2";
                 }
                 else

@@ -30,6 +30,7 @@
 #include "avin/grid/error.h"
 #include "avin/grid/footprint.h"
 #include "avin/grid/map_io.h"
+#include "avin/grid/random.h"
 #include "avin/ompl/footprint_motion_validator.h"
 #include "avin/ompl/footprint_problem.h"
 #include "avin/ompl/footprint_validity_checker.h"
@@ -37,6 +38,7 @@
 #include "avin/ompl/plugin.h"
 #include "avin/search/focal_bound.h"
 #include "avin/search/se2_lattice.h"
+#include "benchmark_worlds.h"
 
 #ifndef AVIN_VERSION
 #define AVIN_VERSION "0.1.0"
@@ -361,6 +363,47 @@ namespace avin::planning
             bp.setup->setOptimizationObjective(objective);
         };
 
+        if (pc.generate && detail::isHardWorldKind(pc.generate->kind))
+        {
+            // Large generated worlds, one far query each (benchmark_worlds.h).
+            const auto &g = *pc.generate;
+            if (!se2)
+                fail(source, pc.line, "[problem] generate.kind " + g.kind + " needs statespace se2");
+            const int digits = static_cast<int>(std::to_string(std::max(0, g.count - 1)).size());
+            for (int i = 0; i < g.count; ++i)
+            {
+                std::ostringstream nm;
+                nm << pc.name << "_" << std::setw(digits) << std::setfill('0') << i;
+                BenchmarkProblem bp;
+                bp.name = sanitize(nm.str());
+                bp.config = &pc;
+                bp.index = i;
+                FootprintWorldOptions wo;
+                wo.resolution = se2Resolution;
+                std::shared_ptr<FootprintProblem> problem;
+                try
+                {
+                    grid::OccupancyGrid map = detail::generateHardWorld(g.kind, g.size, g.seed, i);
+                    map.setFrame(se2Resolution, 0.0, 0.0);  // generated in cells, planned at the cfg's cell size
+                    problem = std::make_shared<FootprintProblem>(map, footprint, wo);
+                }
+                catch (const std::exception &e)
+                {
+                    fail(source, pc.line, std::string("[problem] generate: ") + e.what());
+                }
+                LatticePose s, t;
+                const std::uint64_t querySeed = grid::Rng::deriveSeed(g.seed ^ 0x5eedULL, static_cast<std::uint64_t>(i));
+                if (!detail::pickFarQuery(*problem->world()->lattice, querySeed, s, t))
+                    fail(source, pc.line, "[problem] generated world " + bp.name + " has no far query the footprint can plan");
+                bp.world = problem->world();
+                auto st = problem->latticeState(s.ix, s.iy, s.heading), gt = problem->latticeState(t.ix, t.iy, t.heading);
+                LatticeFrame::readSE2(st.get(), bp.start[0], bp.start[1], bp.start[2]);
+                LatticeFrame::readSE2(gt.get(), bp.goal[0], bp.goal[1], bp.goal[2]);
+                finish(bp, problem->spaceInformation(), st, gt, bp.name);
+                out.push_back(std::move(bp));
+            }
+            return out;
+        }
         if (pc.generate)
         {
             const auto &g = *pc.generate;

@@ -28,8 +28,9 @@ namespace avin::planning
         specs_.directed = true;
 
         declareParam<std::string>("heuristic", this, &LatticeAStar::setHeuristic, &LatticeAStar::getHeuristic,
-                                  "zero,octile,octile_turn,dijkstra2d,dijkstra2d_turn");
+                                  search::SE2Heuristic::names());
         addPlannerProgressProperty("heuristic time REAL", [this] { return ompl::toString(getHeuristicTime()); });
+        addPlannerProgressProperty("field cells INTEGER", [this] { return std::to_string(getFieldCells()); });
     }
 
     LatticeAStar::~LatticeAStar() = default;
@@ -103,6 +104,7 @@ namespace avin::planning
         DiscreteSearchPlanner::clear();
         generated_ = 0;
         heuristicTime_ = 0.0;
+        fieldCells_ = 0;
         latticeCost_ = std::numeric_limits<double>::quiet_NaN();
     }
 
@@ -266,14 +268,19 @@ namespace avin::planning
     {
         const auto &env = *world_->lattice;
         const auto t0 = std::chrono::steady_clock::now();
-        const search::SE2Heuristic h(env, q.goal.ix, q.goal.iy, q.goal.heading, heuristic_, q.options.stop);
+        // The 2D field is searched lazily, towards the start, as the lattice search asks for it: its
+        // time is inside the search time (heuristic time: the setup, and the relaxation's move masks
+        // when a world's first query builds them).
+        const search::SE2Heuristic h(env, q.goal.ix, q.goal.iy, q.goal.heading, heuristic_, q.options.stop,
+                                     search::SE2Heuristic::Evaluation::Lazy, q.startId);
         heuristicTime_ = detail::secondsSince(t0);
-        if (h.stopped())  // the time limit came during the 2D field (a huge map): no search
-            return stoppedOutcome();
         LatticeOutcome out;
         const auto t1 = std::chrono::steady_clock::now();
         out.result = astar_->solve(q.startId, q.isGoal, h, q.options);
         searchTime_ = detail::secondsSince(t1);
+        fieldCells_ = h.fieldExpansions();
+        if (h.stopped() && !out.result.found)  // the time limit came while the 2D field grew (a huge map)
+            return stoppedOutcome();
         out.ids = out.result.found ? out.result.path : astar_->pathTo(*q.nearest);
         if (!out.ids.empty())
             out.cost = astar_->cost(out.ids.back());
@@ -284,6 +291,7 @@ namespace avin::planning
     {
         DiscreteSearchPlanner::getPlannerData(data);
         data.properties["generated INTEGER"] = std::to_string(generated_);
+        data.properties["field cells INTEGER"] = std::to_string(getFieldCells());
         const double cost = getLatticeCost();
         if (std::isfinite(cost))
             data.properties["lattice cost REAL"] = ompl::toString(cost);

@@ -315,8 +315,40 @@ namespace avin::search
         return *anyHeadingCache_->relaxed;
     }
 
+    const std::vector<std::uint8_t> &SE2LatticeEnvironment::footprintMoveMasks() const
+    {
+        std::call_once(anyHeadingCache_->footprintOnce, [this]() {
+            // Move a of cell c: some heading translates along it from c, or along a ^ 4 back from the
+            // target (symmetric, as the backward search needs; the swept cells of the two directions are
+            // the same, so this only guards against rounding in their rasterisation).
+            std::vector<std::uint8_t> masks(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_), 0);
+            for (std::size_t c = 0; c < masks.size(); ++c)
+            {
+                unsigned any = 0;
+                const std::uint16_t *v = valid_.data() + c * static_cast<std::size_t>(nh_);
+                for (int h = 0; h < nh_; ++h)
+                    any |= v[h];
+                masks[c] = static_cast<std::uint8_t>(any & 0xffu);
+            }
+            for (int iy = 0; iy < height_; ++iy)
+                for (int ix = 0; ix < width_; ++ix)
+                    for (int a = 0; a < NUM_MOVES_2D; ++a)
+                    {
+                        const std::size_t c = static_cast<std::size_t>(iy) * width_ + ix;
+                        if (!((masks[c] >> a) & 1u))
+                            continue;
+                        const std::size_t t = static_cast<std::size_t>(iy + MOVE_DY[a]) * width_ + (ix + MOVE_DX[a]);
+                        masks[t] = static_cast<std::uint8_t>(masks[t] | (1u << (a ^ 4)));
+                    }
+            anyHeadingCache_->footprintMasks = std::move(masks);
+        });
+        return anyHeadingCache_->footprintMasks;
+    }
+
+    const std::vector<double> SE2Heuristic::EMPTY_FIELD;
+
     SE2Heuristic::SE2Heuristic(const SE2LatticeEnvironment &env, int goalX, int goalY, int goalHeading, Kind kind,
-                               const std::function<bool()> &stop)
+                               const std::function<bool()> &stop, Evaluation evaluation, int focusState)
       : env_(&env),
         goalX_(goalX),
         goalY_(goalY),
@@ -331,17 +363,32 @@ namespace avin::search
         turn_.resize(nh_);
         for (int h = 0; h < env.numHeadings(); ++h)
             turn_[static_cast<std::size_t>(h)] = turnCost_ * env.geometry().headingDistance(h, goalH_);
-        if (kind == Kind::Dijkstra2D || kind == Kind::Dijkstra2DTurn)
+        if (!hasField(kind))
+            return;
+        // The 2D graph (cached in the environment): the any-heading relaxation (relaxedGrid2D) or the
+        // footprint-aware one. A goal cell outside the graph (no valid heading) reaches nothing.
+        const bool footprint = kind == Kind::Footprint2D || kind == Kind::Footprint2DTurn;
+        const Grid2DEnvironment &relaxed = env.relaxedGrid2D();
+        const std::uint8_t *masks = footprint ? env.footprintMoveMasks().data() : relaxed.moveMaskData();
+        const bool goalInGraph = relaxed.isFree(goalX, goalY);
+        int fx = -1, fy = -1;
+        if (evaluation == Evaluation::Lazy && focusState >= 0 && focusState < env.numStates())
         {
-            // Dijkstra over the relaxed 2D space (see relaxedGrid2D), cached in the environment.
-            const Grid2DEnvironment &relaxed = env.relaxedGrid2D();
-            field_ = costToGoField2D(relaxed, goalX, goalY, stop);
-            if (field_.empty())
-            {
-                stopped_ = true;
-                field_.assign(static_cast<std::size_t>(relaxed.numStates()), 0.0);
-            }
+            fx = env.cellX(focusState);
+            fy = env.cellY(focusState);
         }
+        costToGo_ = std::make_unique<ResumableCostToGo2D>(env.width(), env.height(), masks, goalInGraph ? goalX : -1,
+                                                          goalInGraph ? goalY : -1, fx, fy, stop);
+        if (evaluation == Evaluation::Complete)
+            costToGo_->complete();
+    }
+
+    const std::vector<double> &SE2Heuristic::field() const
+    {
+        if (!costToGo_)
+            return EMPTY_FIELD;
+        costToGo_->complete();
+        return costToGo_->values();
     }
 
     const char *SE2Heuristic::name(Kind k)
@@ -358,15 +405,25 @@ namespace avin::search
                 return "dijkstra2d";
             case Kind::Dijkstra2DTurn:
                 return "dijkstra2d_turn";
+            case Kind::Footprint2D:
+                return "footprint2d";
+            case Kind::Footprint2DTurn:
+                return "footprint2d_turn";
         }
         return "?";
     }
 
+    const char *SE2Heuristic::names()
+    {
+        return "zero,octile,octile_turn,dijkstra2d,dijkstra2d_turn,footprint2d,footprint2d_turn";
+    }
+
     SE2Heuristic::Kind SE2Heuristic::parse(const std::string &n)
     {
-        for (Kind k : {Kind::Zero, Kind::Octile, Kind::OctileTurn, Kind::Dijkstra2D, Kind::Dijkstra2DTurn})
+        for (Kind k : {Kind::Zero, Kind::Octile, Kind::OctileTurn, Kind::Dijkstra2D, Kind::Dijkstra2DTurn,
+                       Kind::Footprint2D, Kind::Footprint2DTurn})
             if (n == name(k))
                 return k;
-        throw InputError("unknown SE(2) heuristic '" + n + "' (known: zero, octile, octile_turn, dijkstra2d, dijkstra2d_turn)");
+        throw InputError("unknown SE(2) heuristic '" + n + "' (known: " + names() + ")");
     }
 }  // namespace avin::search

@@ -116,6 +116,70 @@ TEST(Generators, SameSeedSameBytesDifferentSeedDifferentMap)
     EXPECT_FALSE(generateMaze(32, 1, 3) == generateMaze(32, 1, 4));
 }
 
+namespace
+{
+    /** Number of 4-connected components of free cells. */
+    int freeComponents(const avin::grid::OccupancyGrid &m)
+    {
+        const int w = m.width(), h = m.height();
+        std::vector<char> seen(static_cast<std::size_t>(w) * h, 0);
+        int comps = 0;
+        for (int s = 0; s < w * h; ++s)
+        {
+            if (!m.isFree(s % w, s / w) || seen[s])
+                continue;
+            ++comps;
+            std::vector<int> st{s};
+            seen[s] = 1;
+            while (!st.empty())
+            {
+                const int c = st.back();
+                st.pop_back();
+                const int nb[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+                for (auto &d : nb)
+                {
+                    const int nx = c % w + d[0], ny = c / w + d[1];
+                    if (m.isFree(nx, ny) && !seen[ny * w + nx])
+                    {
+                        seen[ny * w + nx] = 1;
+                        st.push_back(ny * w + nx);
+                    }
+                }
+            }
+        }
+        return comps;
+    }
+}  // namespace
+
+TEST(Generators, RoomsAreOneConnectedBuildingAndClutterKeepsItsBorderFree)
+{
+    EXPECT_EQ(generateRooms(128, 5), generateRooms(128, 5));
+    EXPECT_FALSE(generateRooms(128, 5) == generateRooms(128, 6));
+    EXPECT_EQ(generateClutter(128, 5), generateClutter(128, 5));
+    for (std::uint64_t seed = 0; seed < 4; ++seed)
+    {
+        const auto rooms = generateRooms(160, seed);
+        // Walls on the border, rooms and doors inside: the free cells form one building (the door
+        // spanning tree), and furniture never plugs a door.
+        for (int i = 0; i < 160; ++i)
+        {
+            ASSERT_FALSE(rooms.isFree(i, 0));
+            ASSERT_FALSE(rooms.isFree(0, i));
+            ASSERT_FALSE(rooms.isFree(i, 159));
+            ASSERT_FALSE(rooms.isFree(159, i));
+        }
+        EXPECT_EQ(freeComponents(rooms), 1) << "seed " << seed;
+        const double density = rooms.countOccupied() / (160.0 * 160.0);
+        EXPECT_GT(density, 0.05);
+        EXPECT_LT(density, 0.4);
+        const auto clutter = generateClutter(160, seed);
+        for (int i = 0; i < 160; ++i)
+            ASSERT_TRUE(clutter.isFree(i, 1) && clutter.isFree(1, i) && clutter.isFree(i, 158) && clutter.isFree(158, i));
+        EXPECT_NEAR(clutter.countOccupied() / (160.0 * 160.0), 0.12, 0.08) << "seed " << seed;
+    }
+    EXPECT_THROW(generateRooms(20, 1), avin::InputError);
+}
+
 TEST(Generators, DensityMatchesTheDocumentedDistributions)
 {
     double grid = 0, se2 = 0;

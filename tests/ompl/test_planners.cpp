@@ -256,12 +256,17 @@ TEST(OmplLatticeAStar, TerminationConditionStopsTheSearch)
 
 TEST(OmplLatticeAStar, TheHeuristicFieldStopsWithTheTerminationCondition)
 {
-    // A 600 x 600 map: the dijkstra2d_turn field covers 360,000 cells and polls the condition every
-    // 65,536 of them, so a condition that fires at its second poll ends the query before any search.
+    // A 600 x 600 map split by a wall with one gap at the far end. The lazy dijkstra2d_turn field
+    // grows from the goal (above the wall) towards the start (below it): before it can give the
+    // start's value it floods most of the upper half, polling the condition every 65,536 cells. A
+    // condition that fires at its second poll there stops the query: TIMEOUT, no path.
     avin::grid::OccupancyGrid g(600, 600, 0.2);
+    for (int x = 0; x < 560; ++x)
+        for (int y = 300; y < 303; ++y)
+            g.set(x, y, true);
     FootprintProblem p(g, avin::grid::Footprint::centauro());
     og::SimpleSetup ss(p.spaceInformation());
-    ss.setStartAndGoalStates(p.latticeState(3, 3, 0), p.latticeState(590, 590, 8));
+    ss.setStartAndGoalStates(p.latticeState(10, 200, 0), p.latticeState(10, 590, 8));
     auto planner = std::make_shared<LatticeAStar>(ss.getSpaceInformation());
     ss.setPlanner(planner);
     ss.setup();
@@ -269,10 +274,17 @@ TEST(OmplLatticeAStar, TheHeuristicFieldStopsWithTheTerminationCondition)
     const auto status = ss.solve(ob::PlannerTerminationCondition([&checks] { return ++checks > 2; }));
     EXPECT_EQ(status, ob::PlannerStatus::TIMEOUT) << status.asString();
     EXPECT_EQ(planner->getExpansions(), 0u);
-    EXPECT_EQ(checks, 3);
-    // With time, the same query is solved.
+    // One poll before the search, one in the field that returns false, one that stops it, and at
+    // most one of the lattice search's own (every 256 expansions) before it sees the stop.
+    EXPECT_GE(checks, 3);
+    EXPECT_LE(checks, 4);
+    EXPECT_FALSE(ss.haveSolutionPath());
+    // With time, the same query is solved; the field then stopped early on its own: the lazy search
+    // closed fewer cells than the map has.
     planner->clear();
     EXPECT_EQ(ss.solve(60.0), ob::PlannerStatus::EXACT_SOLUTION);
+    EXPECT_GT(planner->getFieldCells(), 2u * 65536u);
+    EXPECT_LT(planner->getFieldCells(), 600u * 600u);
 }
 
 TEST(OmplLatticeAStar, ApproximateWhenTheGoalIsUnreachable)
@@ -400,9 +412,11 @@ TEST(OmplLatticeAStar, ParametersByName)
     EXPECT_THROW(planner.setHeuristic("euclidean"), std::invalid_argument);
     EXPECT_DOUBLE_EQ(planner.getWeight(), 1.5);
     EXPECT_FALSE(params.setParam("no_such_param", "1"));
-    EXPECT_EQ(params.getParam("heuristic")->getRangeSuggestion(), "zero,octile,octile_turn,dijkstra2d,dijkstra2d_turn");
+    EXPECT_EQ(params.getParam("heuristic")->getRangeSuggestion(), "zero,octile,octile_turn,dijkstra2d,dijkstra2d_turn,footprint2d,footprint2d_turn");
     EXPECT_TRUE(params.setParams({{"heuristic", "dijkstra2d"}, {"weight", "1"}}));
     EXPECT_EQ(planner.getHeuristic(), "dijkstra2d");
+    EXPECT_TRUE(params.setParam("heuristic", "footprint2d_turn"));
+    EXPECT_EQ(planner.getHeuristic(), "footprint2d_turn");
 }
 
 TEST(OmplLatticeAStar, GoalRegionWithSampleableStates)

@@ -15,6 +15,7 @@
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -25,6 +26,7 @@
 #include "avin/grid/occupancy_grid.h"
 #include "avin/grid/random.h"
 #include "avin/search/astar.h"
+#include "avin/search/cost_to_go_2d.h"
 #include "avin/search/grid2d.h"
 #include "avin/search/se2_lattice.h"
 
@@ -325,6 +327,25 @@ namespace
                             ASSERT_LE(octileDistance(x - gx, y - gy), c + COST_TOL);
                         }
                     }
+                // The resumable field gives the same values, asked in any order, whatever its focus:
+                // towards the start, cells asked from the far end first; towards nothing (Dijkstra order).
+                ResumableCostToGo2D towardsStart(w, g.height(), env.moveMaskData(), gx, gy, start % w, start / w);
+                ResumableCostToGo2D unfocused(w, g.height(), env.moveMaskData(), gx, gy);
+                for (int i = env.numStates() - 1; i >= 0; --i)
+                {
+                    ASSERT_TRUE(sameCost(towardsStart.at(i), ctg[i])) << "resumable field (focused) at cell " << i;
+                    ASSERT_TRUE(sameCost(unfocused.at(env.numStates() - 1 - i), ctg[env.numStates() - 1 - i]))
+                        << "resumable field at cell " << env.numStates() - 1 - i;
+                }
+                // Asking for the start alone searches no more cells than the map has, and at most those
+                // a complete search closes.
+                ResumableCostToGo2D lazy(w, g.height(), env.moveMaskData(), gx, gy, start % w, start / w);
+                ASSERT_TRUE(sameCost(lazy.at(sStart), ctg[start]));
+                ResumableCostToGo2D whole(w, g.height(), env.moveMaskData(), gx, gy);
+                whole.complete();
+                EXPECT_LE(lazy.expansions(), whole.expansions());
+                for (int i = 0; i < env.numStates(); ++i)
+                    ASSERT_TRUE(sameCost(whole.values()[static_cast<std::size_t>(i)], ctg[i])) << "completed field at " << i;
             }
         }
 
@@ -576,10 +597,39 @@ namespace
         return geom;
     }
 
-    const std::array<avin::search::SE2Heuristic::Kind, 5> ALL_KINDS = {
-        avin::search::SE2Heuristic::Kind::Zero, avin::search::SE2Heuristic::Kind::Octile,
-        avin::search::SE2Heuristic::Kind::OctileTurn, avin::search::SE2Heuristic::Kind::Dijkstra2D,
-        avin::search::SE2Heuristic::Kind::Dijkstra2DTurn};
+    const std::array<avin::search::SE2Heuristic::Kind, 7> ALL_KINDS = {
+        avin::search::SE2Heuristic::Kind::Zero,          avin::search::SE2Heuristic::Kind::Octile,
+        avin::search::SE2Heuristic::Kind::OctileTurn,    avin::search::SE2Heuristic::Kind::Dijkstra2D,
+        avin::search::SE2Heuristic::Kind::Dijkstra2DTurn, avin::search::SE2Heuristic::Kind::Footprint2D,
+        avin::search::SE2Heuristic::Kind::Footprint2DTurn};
+
+    /** Reference footprint-aware relaxation: a cell edge exists where some heading has a valid
+     *  translation of the reference lattice along it (either direction), backward from the goal cell. */
+    std::vector<double> refFootprintField(const RefLattice &L, int gx, int gy)
+    {
+        RefGraph g2;
+        g2.out.resize(static_cast<std::size_t>(L.w) * L.h);
+        std::set<std::pair<int, int>> edges;
+        for (int u = 0; u < L.graph.size(); ++u)
+            for (const auto &e : L.graph.out[u])
+                if (L.heading(e.to) == L.heading(u))
+                {
+                    const int a = L.y(u) * L.w + L.x(u), b = L.y(e.to) * L.w + L.x(e.to);
+                    edges.insert({a, b});
+                    edges.insert({b, a});
+                }
+        for (const auto &[a, b] : edges)
+        {
+            const bool diagonal = a % L.w != b % L.w && a / L.w != b / L.w;
+            g2.out[a].push_back({b, diagonal ? std::sqrt(2.0) : 1.0});
+        }
+        bool any = false;
+        for (int hd = 0; hd < NH; ++hd)
+            any = any || L.poseOk[L.id(gx, gy, hd)];
+        if (!any)
+            return std::vector<double>(static_cast<std::size_t>(L.w) * L.h, INF);
+        return naiveDijkstra(g2, gy * L.w + gx);
+    }
 
     /** Reference relaxation of the Dijkstra2D heuristics: 8-connected moves with corner cutting between
      *  cells where some heading is a valid pose, backward from the goal cell. */
@@ -679,17 +729,22 @@ namespace
             const int sGoal = env.stateId(gx, gy, gh);
             const double want = refFrom[goal];
             const bool admissibility = k < numAdmissibilityGoals;
-            std::vector<double> ctg, relaxed;
+            std::vector<double> ctg, relaxed, footprint;
             if (admissibility)
             {
                 ctg = naiveDijkstra(reversed(L.graph), goal);
                 relaxed = refRelaxedField(L, gx, gy);
+                footprint = refFootprintField(L, gx, gy);
             }
             for (const auto kind : ALL_KINDS)
+                for (const auto evaluation : {SE2Heuristic::Evaluation::Complete, SE2Heuristic::Evaluation::Lazy})
             {
-                SCOPED_TRACE(std::string("heuristic ") + SE2Heuristic::name(kind) + " goal (" + std::to_string(gx) +
-                             ", " + std::to_string(gy) + ", " + std::to_string(gh) + ")");
-                const SE2Heuristic h(env, gx, gy, gh, kind);
+                const bool lazy = evaluation == SE2Heuristic::Evaluation::Lazy;
+                if (lazy && !SE2Heuristic::hasField(kind))
+                    continue;
+                SCOPED_TRACE(std::string("heuristic ") + SE2Heuristic::name(kind) + (lazy ? " (lazy)" : "") + " goal (" +
+                             std::to_string(gx) + ", " + std::to_string(gy) + ", " + std::to_string(gh) + ")");
+                const SE2Heuristic h(env, gx, gy, gh, kind, {}, evaluation, sStart);
                 const auto r = astar.solve(sStart, sGoal, h);
                 ASSERT_EQ(r.found, want != INF) << "reference cost " << want;
                 ASSERT_TRUE(sameCost(r.cost, want)) << r.cost << " vs reference " << want;
@@ -728,11 +783,20 @@ namespace
                 {
                     EXPECT_EQ(h(sGoal), 0.0);
                 }
-                if (kind == SE2Heuristic::Kind::Dijkstra2D || kind == SE2Heuristic::Kind::Dijkstra2DTurn)
+                if (SE2Heuristic::hasField(kind))
                 {
-                    ASSERT_EQ(h.field().size(), relaxed.size());
-                    for (std::size_t c = 0; c < relaxed.size(); ++c)
-                        ASSERT_TRUE(sameCost(h.field()[c], relaxed[c])) << "relaxed 2D field at cell " << c;
+                    const bool fp = kind == SE2Heuristic::Kind::Footprint2D || kind == SE2Heuristic::Kind::Footprint2DTurn;
+                    const std::vector<double> &want2D = fp ? footprint : relaxed;
+                    ASSERT_EQ(h.field().size(), want2D.size());
+                    for (std::size_t c = 0; c < want2D.size(); ++c)
+                    {
+                        ASSERT_TRUE(sameCost(h.field()[c], want2D[c])) << "2D field at cell " << c;
+                        // The footprint-aware relaxation is never weaker than the any-heading one.
+                        if (fp)
+                        {
+                            ASSERT_GE(want2D[c] + COST_TOL, relaxed[c]) << "footprint field below relaxed at " << c;
+                        }
+                    }
                 }
             }
         }

@@ -33,4 +33,16 @@ namespace avin::grid
      *  aligned so that the map centre (size/2, size/2) lies in a corridor. Cells outside the maze lattice
      *  are walls. */
     OccupancyGrid generateMaze(int size, int corridorWidth, std::uint64_t seed);
+
+    /** Rooms and doorways: a building of rectangular rooms (sides of 24..47 cells, walls 2 cells
+     *  thick), with doorways of 5..8 cells joining every room to the rest (a random spanning tree, plus
+     *  a door in about one wall in five besides), and 0..3 random blocks of furniture (2..8 cells a
+     *  side) in each room, none in front of a doorway. For the Centauro footprint at 0.2 m cells (wheels
+     *  2 cells out along each axis, 2.83 on the diagonals) a 5- or 6-cell door passes only at the
+     *  axis-aligned headings, a 7- or 8-cell one at every heading. Borders are walls. */
+    OccupancyGrid generateRooms(int size, std::uint64_t seed);
+
+    /** A cluttered field: about size^2 / 120 random rectangles of side 1..6 (density ~0.12), then a
+     *  free border strip of 3 cells, so that a robot can go round the field. */
+    OccupancyGrid generateClutter(int size, std::uint64_t seed);
 }  // namespace avin::grid

@@ -62,8 +62,8 @@ namespace avin::planning
             return world_;
         }
 
-        /** \brief Heuristic: zero | octile | octile_turn | dijkstra2d | dijkstra2d_turn (default, the
-            strongest admissible one). @throws std::invalid_argument for an unknown name (so
+        /** \brief Heuristic: zero | octile | octile_turn | dijkstra2d | dijkstra2d_turn | footprint2d |
+            footprint2d_turn (see search::SE2Heuristic). @throws std::invalid_argument for an unknown name (so
             params().setParam("heuristic", ...) returns false and keeps the old value). */
         void setHeuristic(const std::string &name);
         /** \brief The heuristic's name. */
@@ -78,6 +78,12 @@ namespace avin::planning
         double getHeuristicTime() const
         {
             return heuristicTime_.load(std::memory_order_relaxed);
+        }
+        /** \brief Cells of the 2D heuristic field the last solve() searched (it grows lazily, as the
+            lattice search asks; 0 for the closed-form heuristics). */
+        std::size_t getFieldCells() const
+        {
+            return fieldCells_.load(std::memory_order_relaxed);
         }
         /** \brief Lattice cost [m] of the lattice part of the last solution (NaN if none). */
         double getLatticeCost() const
@@ -138,6 +144,7 @@ namespace avin::planning
         std::vector<LatticePose> latticePath_;
         std::size_t generated_{0};
         std::atomic<double> heuristicTime_{0.0};
+        std::atomic<std::size_t> fieldCells_{0};
         std::atomic<double> latticeCost_;
     };
 

@@ -144,6 +144,12 @@ namespace avin::search
         {
             return moves_[static_cast<std::size_t>(s)];
         }
+        /** The move masks of all states (numStates() bytes, moveMask order): symmetric, as
+         *  ResumableCostToGo2D needs them. */
+        const std::uint8_t *moveMaskData() const
+        {
+            return moves_.data();
+        }
         bool isFree(int ix, int iy) const
         {
             return ix >= 0 && iy >= 0 && ix < width_ && iy < height_ && !blocked_[padded(ix, iy)];

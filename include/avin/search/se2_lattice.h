@@ -22,6 +22,7 @@
 
 #include "avin/grid/footprint.h"
 #include "avin/grid/occupancy_grid.h"
+#include "avin/search/cost_to_go_2d.h"
 #include "avin/search/grid2d.h"
 
 namespace avin::search
@@ -241,6 +242,13 @@ namespace avin::search
         /** The 8-connected grid over anyHeadingFreeGrid() with corner cutting: the relaxation that the
          *  Dijkstra2D heuristics search. Built with it, on first use, once per environment. */
         const Grid2DEnvironment &relaxedGrid2D() const;
+        /** The footprint-aware 2D relaxation, as move masks per cell (bit a: move a): the cell edges
+         *  that some heading of the footprint can translate along (a valid lattice translation at that
+         *  heading, in either direction). Every lattice translation is such an edge, and turns stay in
+         *  their cell, so a 2D search over it (turns at cost 0) is admissible; it is never below the
+         *  any-heading relaxation, whose edges it keeps only where the footprint passes. Built on first
+         *  use, once per environment (thread-safe). */
+        const std::vector<std::uint8_t> &footprintMoveMasks() const;
 
     private:
         // valid_ word: bits 0..9 motion m valid; bits 10..11 which row of stateDelta_ (0: heading
@@ -264,6 +272,8 @@ namespace avin::search
             std::once_flag once;
             grid::OccupancyGrid grid;
             std::unique_ptr<Grid2DEnvironment> relaxed;
+            std::once_flag footprintOnce;
+            std::vector<std::uint8_t> footprintMasks;
         };
         std::shared_ptr<AnyHeadingCache> anyHeadingCache_{std::make_shared<AnyHeadingCache>()};
     };
@@ -278,19 +288,46 @@ namespace avin::search
             Octile,           ///< octile distance of the base cells
             OctileTurn,       ///< octile + turn cost to the goal heading
             Dijkstra2D,       ///< obstacle-aware 2D cost-to-go over any-heading-free cells
-            Dijkstra2DTurn,   ///< max(...) of the above: 2D field + turn cost (the strongest classical one)
+            Dijkstra2DTurn,   ///< the 2D field + turn cost to the goal heading
+            Footprint2D,      ///< 2D cost-to-go over the footprint-aware relaxation (footprintMoveMasks)
+            Footprint2DTurn,  ///< that field + turn cost: the strongest classical one (>= dijkstra2d_turn)
         };
-        /** Builds the heuristic for a goal pose; the Dijkstra kinds run one 2D Dijkstra over the map
-         *  (costToGoField2D), which polls @p stop (a planner's termination condition): when it fires,
-         *  stopped() is true and the heuristic is 0 (admissible, but the caller should give up). */
+        /** How the 2D field of the Dijkstra and Footprint kinds is computed: Complete = over the whole
+         *  map at construction; Lazy = as far as the states asked for need (ResumableCostToGo2D, focused
+         *  on a start cell), so a query pays for what its search touches. Same values either way. */
+        enum class Evaluation
+        {
+            Complete,
+            Lazy,
+        };
+        /** Builds the heuristic for a goal pose. The field kinds search their 2D graph backwards from
+         *  the goal (ResumableCostToGo2D), polling @p stop (a planner's termination condition): when it
+         *  fires, stopped() is true and the heuristic is 0 where the field was not yet searched
+         *  (admissible, but the caller should give up). */
+        /** @p evaluation Lazy: the field is searched on demand, towards @p focusState's cell (a lattice
+         *  state, normally the query's start; -1: none); stop is then polled as the field grows. */
         SE2Heuristic(const SE2LatticeEnvironment &env, int goalX, int goalY, int goalHeading, Kind kind,
-                     const std::function<bool()> &stop = {});
-        SE2Heuristic(const SE2LatticeEnvironment &&, int, int, int, Kind, const std::function<bool()> & = {}) = delete;
+                     const std::function<bool()> &stop = {}, Evaluation evaluation = Evaluation::Complete,
+                     int focusState = -1);
+        SE2Heuristic(const SE2LatticeEnvironment &&, int, int, int, Kind, const std::function<bool()> & = {},
+                     Evaluation = Evaluation::Complete, int = -1) = delete;
 
-        /** True when @p stop ended the 2D Dijkstra before the field was complete. */
+        /** True when @p stop ended the 2D search before the field was complete (the unsearched cells
+         *  then read 0). */
         bool stopped() const
         {
-            return stopped_;
+            return costToGo_ && costToGo_->stopped();
+        }
+        /** Whether the kind has a 2D field (Dijkstra2D*, Footprint2D*). */
+        static bool hasField(Kind k)
+        {
+            return k == Kind::Dijkstra2D || k == Kind::Dijkstra2DTurn || k == Kind::Footprint2D ||
+                   k == Kind::Footprint2DTurn;
+        }
+        /** Cells of the 2D field searched so far (0 for the closed-form kinds). */
+        std::size_t fieldExpansions() const
+        {
+            return costToGo_ ? costToGo_->expansions() : 0;
         }
 
         double operator()(int s) const
@@ -314,9 +351,11 @@ namespace avin::search
                     return kind_ == Kind::Octile ? d : d + turn_[h];
                 }
                 case Kind::Dijkstra2D:
-                    return field_[cell];
+                case Kind::Footprint2D:
+                    return costToGo_->at(static_cast<int>(cell));
                 case Kind::Dijkstra2DTurn:
-                    return field_[cell] + turn_[h];
+                case Kind::Footprint2DTurn:
+                    return costToGo_->at(static_cast<int>(cell)) + turn_[h];
             }
             return 0.0;
         }
@@ -324,13 +363,12 @@ namespace avin::search
         {
             return kind_;
         }
-        /** The 2D field (empty for the non-Dijkstra kinds). */
-        const std::vector<double> &field() const
-        {
-            return field_;
-        }
+        /** The whole 2D field (empty for the closed-form kinds); a Lazy heuristic completes it first. */
+        const std::vector<double> &field() const;
         static const char *name(Kind k);
-        /** Parses octile | octile_turn | dijkstra2d | dijkstra2d_turn | zero; throws avin::InputError. */
+        /** Every kind's name, comma-separated (as OMPL's parameter range strings want them). */
+        static const char *names();
+        /** Parses one of names(); throws avin::InputError. */
         static Kind parse(const std::string &name);
 
     private:
@@ -343,7 +381,7 @@ namespace avin::search
         detail::FastDivU32 nhDiv_;
         detail::FastDivU32 widthDiv_;
         std::vector<double> turn_;  ///< per heading: turnCost * headingDistance(h, goalHeading)
-        std::vector<double> field_;
-        bool stopped_{false};
+        std::unique_ptr<ResumableCostToGo2D> costToGo_;  ///< the 2D field of the field kinds
+        static const std::vector<double> EMPTY_FIELD;
     };
 }  // namespace avin::search

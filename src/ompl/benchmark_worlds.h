@@ -1,0 +1,25 @@
+#pragma once
+// Generated SE(2) worlds for the hard-problem benchmark (benchmarks/configs/hard.cfg): large maps of
+// rooms and doorways, maze corridors and cluttered fields, each with one far query, all fixed by a
+// seed. Internal to the benchmark runner.
+#include <cstdint>
+#include <string>
+
+#include "avin/grid/occupancy_grid.h"
+#include "avin/ompl/lattice_frame.h"
+#include "avin/search/se2_lattice.h"
+
+namespace avin::planning::detail
+{
+    /** Whether @p kind names one of these worlds: rooms | corridors | clutter. */
+    bool isHardWorldKind(const std::string &kind);
+
+    /** World @p index of a set (its own seed derived from @p seed), in cells (resolution 1). */
+    grid::OccupancyGrid generateHardWorld(const std::string &kind, int size, std::uint64_t seed, int index);
+
+    /** A far query on @p env: start and goal are random valid poses at least half the map's side
+     *  apart (octile distance), and the goal is reachable on the lattice (checked by A*). Drawn from
+     *  @p seed; false when 200 draws find none. */
+    bool pickFarQuery(const search::SE2LatticeEnvironment &env, std::uint64_t seed, LatticePose &start,
+                      LatticePose &goal);
+}  // namespace avin::planning::detail
