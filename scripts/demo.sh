@@ -18,6 +18,10 @@ mkdir -p "$OUT"
 echo "== OMPL benchmark: benchmarks/configs/default.cfg (about 2-3 minutes) =="
 "$ROOT/build/avin_benchmark" "$ROOT/benchmarks/configs/default.cfg"
 
+echo "== hard SE(2) problems: benchmarks/configs/hard.cfg (30 queries where lattice A* expands >= 100,000 states; about 2 minutes) =="
+"$ROOT/build/avin_benchmark" "$ROOT/benchmarks/configs/hard.cfg"
+python3 "$ROOT/scripts/compare_to_baseline.py" --baseline LatticeAStar_footprint2d_turn "$OUT/benchmarks/hard.db"
+
 AVIN="$ROOT/build/src/avin"
 echo "== dataset: 2D random obstacles, 32x32, 50/10/10 environments x 7 tasks =="
 "$AVIN" generate --kind grid2d --size 32 --train 50 --val 10 --test 10 --seed 1 --out "$OUT/data" --force  # rerun: same files
@@ -27,5 +31,5 @@ echo "== one 2D and one SE(2) (Centauro footprint) query on maps/depot.yaml =="
 "$AVIN" plan --map "$ROOT/maps/depot.yaml" --mode se2 --start 2,2,0 --goal 25,12,1.5708 \
   --heuristic dijkstra2d_turn --png "$OUT/plan_depot_se2.png"
 
-echo "benchmark log, database and plots: $OUT/benchmarks/ (default*.log, default.db, default_*.png)"
+echo "benchmark logs, databases and plots: $OUT/benchmarks/ (default*.log, default.db, default_*.png; hard*)"
 echo "pictures: $OUT/plan_depot_2d.png $OUT/plan_depot_se2.png $OUT/dataset_grid2d_32.png"

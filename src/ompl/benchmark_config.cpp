@@ -185,13 +185,13 @@ namespace avin::planning
                     "name", "world", "robot", "model", "objective", "objective.threshold", "threshold", "statespace",
                     "solution_length", "resolution", "corner_cutting", "turningradius", "control", "start.x",
                     "start.y", "start.theta", "goal.x", "goal.y", "goal.theta", "volume.min.x", "volume.min.y",
-                    "volume.max.x", "volume.max.y", "generate.kind", "generate.size", "generate.count", "generate.seed"};
+                    "volume.max.x", "volume.max.y", "generate.kind", "generate.size", "generate.count", "generate.seed", "generate.min_expansions"};
                 if (!declared.count(key))
                 {
                     if (key.rfind("start.", 0) == 0 || key.rfind("goal.", 0) == 0 || key.rfind("volume.", 0) == 0)
                         fail(v.line, "'" + key + "': only 2D/SE(2) problems (x, y, theta) are supported");
                     if (key.rfind("generate.", 0) == 0)
-                        fail(v.line, "unknown key '" + key + "' (known: generate.kind, generate.size, generate.count, generate.seed)");
+                        fail(v.line, "unknown key '" + key + "' (known: generate.kind, generate.size, generate.count, generate.seed, generate.min_expansions)");
                     // OMPL.app: undeclared problem keys are SpaceInformation parameters for all planners;
                     // the runner rejects the ones no SpaceInformation declares.
                     p.context.emplace_back(lower(key), v);
@@ -260,6 +260,8 @@ namespace avin::planning
                         p.generate->size = static_cast<int>(integer(v, key, 8, 1024));
                     else if (key == "generate.count")
                         p.generate->count = static_cast<int>(integer(v, key, 1, 100000));
+                    else if (key == "generate.min_expansions")
+                        p.generate->minExpansions = integer(v, key, 0, 100000000);
                     else
                         p.generate->seed = static_cast<unsigned long long>(integer(v, key, 0, (1LL << 62)));
                 }
@@ -288,6 +290,9 @@ namespace avin::planning
                         fail(L, "[problem] generate.kind is required for a generated problem set");
                     if (p.start || p.goal || !p.world.empty())
                         fail(L, "[problem] a generated problem set takes no world, start or goal");
+                    if (p.generate->minExpansions > 0 && p.generate->kind != "rooms" &&
+                        p.generate->kind != "corridors" && p.generate->kind != "clutter")
+                        fail(L, "[problem] generate.min_expansions applies to rooms, corridors and clutter only");
                     const bool se2World = p.generate->kind == "se2" || p.generate->kind == "rooms" ||
                                           p.generate->kind == "corridors" || p.generate->kind == "clutter";
                     if (!se2World && p.statespace == "se2" && !seen_.count("statespace"))

@@ -369,15 +369,23 @@ namespace avin::planning
             const auto &g = *pc.generate;
             if (!se2)
                 fail(source, pc.line, "[problem] generate.kind " + g.kind + " needs statespace se2");
+            // World w = 0, 1, ... in turn; a world without a qualifying query (min_expansions) is
+            // skipped, up to MAX_WORLDS_PER_PROBLEM worlds per problem wanted.
+            constexpr int MAX_WORLDS_PER_PROBLEM = 4;
             const int digits = static_cast<int>(std::to_string(std::max(0, g.count - 1)).size());
-            for (int i = 0; i < g.count; ++i)
+            for (int i = 0; static_cast<int>(out.size()) < g.count; ++i)
             {
+                if (i >= MAX_WORLDS_PER_PROBLEM * g.count)
+                    fail(source, pc.line,
+                         "[problem] generate: only " + std::to_string(out.size()) + " of " + std::to_string(g.count) +
+                             " worlds of " + std::to_string(i) + " have a far query with at least " +
+                             std::to_string(g.minExpansions) + " A* expansions");
                 std::ostringstream nm;
-                nm << pc.name << "_" << std::setw(digits) << std::setfill('0') << i;
+                nm << pc.name << "_" << std::setw(digits) << std::setfill('0') << out.size();
                 BenchmarkProblem bp;
                 bp.name = sanitize(nm.str());
                 bp.config = &pc;
-                bp.index = i;
+                bp.index = static_cast<int>(out.size());
                 FootprintWorldOptions wo;
                 wo.resolution = se2Resolution;
                 std::shared_ptr<FootprintProblem> problem;
@@ -393,8 +401,8 @@ namespace avin::planning
                 }
                 LatticePose s, t;
                 const std::uint64_t querySeed = grid::Rng::deriveSeed(g.seed ^ 0x5eedULL, static_cast<std::uint64_t>(i));
-                if (!detail::pickFarQuery(*problem->world()->lattice, querySeed, s, t))
-                    fail(source, pc.line, "[problem] generated world " + bp.name + " has no far query the footprint can plan");
+                if (!detail::pickFarQuery(*problem->world()->lattice, querySeed, s, t, g.minExpansions))
+                    continue;
                 bp.world = problem->world();
                 auto st = problem->latticeState(s.ix, s.iy, s.heading), gt = problem->latticeState(t.ix, t.iy, t.heading);
                 LatticeFrame::readSE2(st.get(), bp.start[0], bp.start[1], bp.start[2]);

@@ -27,7 +27,7 @@ namespace avin::planning::detail
     }
 
     bool pickFarQuery(const search::SE2LatticeEnvironment &env, std::uint64_t seed, LatticePose &start,
-                      LatticePose &goal)
+                      LatticePose &goal, long long minExpansions)
     {
         grid::Rng rng(seed);
         auto randomPose = [&](LatticePose &p) {
@@ -42,7 +42,7 @@ namespace avin::planning::detail
         };
         const double minDistance = 0.5 * std::min(env.width(), env.height());
         search::AStar<search::SE2LatticeEnvironment> astar(env);
-        for (int attempt = 0; attempt < 200; ++attempt)
+        for (int attempt = 0; attempt < MAX_QUERY_DRAWS; ++attempt)
         {
             if (!randomPose(start) || !randomPose(goal))
                 return false;
@@ -51,8 +51,9 @@ namespace avin::planning::detail
             const search::SE2Heuristic h(env, goal.ix, goal.iy, goal.heading, search::SE2Heuristic::Kind::Footprint2DTurn,
                                          {}, search::SE2Heuristic::Evaluation::Lazy,
                                          env.stateId(start.ix, start.iy, start.heading));
-            if (astar.solve(env.stateId(start.ix, start.iy, start.heading), env.stateId(goal.ix, goal.iy, goal.heading), h)
-                    .found)
+            const auto r = astar.solve(env.stateId(start.ix, start.iy, start.heading),
+                                       env.stateId(goal.ix, goal.iy, goal.heading), h);
+            if (r.found && static_cast<long long>(r.stats.expansions) >= minExpansions)
                 return true;
         }
         return false;

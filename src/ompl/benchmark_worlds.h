@@ -18,8 +18,10 @@ namespace avin::planning::detail
     grid::OccupancyGrid generateHardWorld(const std::string &kind, int size, std::uint64_t seed, int index);
 
     /** A far query on @p env: start and goal are random valid poses at least half the map's side
-     *  apart (octile distance), and the goal is reachable on the lattice (checked by A*). Drawn from
-     *  @p seed; false when 200 draws find none. */
+     *  apart (octile distance), the goal is reachable on the lattice, and A* with footprint2d_turn
+     *  expands at least @p minExpansions states for it (the hard problems). Drawn from @p seed; false
+     *  when MAX_QUERY_DRAWS draws find none. */
     bool pickFarQuery(const search::SE2LatticeEnvironment &env, std::uint64_t seed, LatticePose &start,
-                      LatticePose &goal);
+                      LatticePose &goal, long long minExpansions = 0);
+    constexpr int MAX_QUERY_DRAWS = 50;
 }  // namespace avin::planning::detail

@@ -1,6 +1,7 @@
 #include "avin/search/cost_to_go_2d.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "avin/search/astar.h"
 #include "avin/search/grid2d.h"
@@ -52,7 +53,9 @@ namespace avin::search
         double h = 0.0;
         if (focusX_ >= 0)
             h = octileDistance(cell % width_ - focusX_, cell / width_ - focusY_);
-        heap_.push_back({g + h, g, cell});
+        // f rounded to 1e-9 for the order only (as AStar's keys): equal-f cells then really tie and
+        // the deeper one goes first, instead of whichever the rounding of the sums favoured.
+        heap_.push_back({std::round((g + h) * 1e9) * 1e-9, g, cell});
         std::push_heap(heap_.begin(), heap_.end(), Later{});
     }
 

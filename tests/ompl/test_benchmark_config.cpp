@@ -162,6 +162,13 @@ TEST(BenchmarkConfig, SeveralProblemsAndGeneratedSets)
     EXPECT_FALSE(cfg.problems[2].cornerCutting);
     const auto cc = parse(text + "corner_cutting = 1\n");
     EXPECT_TRUE(cc.problems[2].cornerCutting);
+    // The hard set's worlds: SE(2), with the expansion filter.
+    const auto hard = parse(std::string(BASE) +
+                            "[problem]\ngenerate.kind = rooms\ngenerate.size = 256\ngenerate.min_expansions = 100000\n");
+    ASSERT_TRUE(hard.problems[1].generate);
+    EXPECT_EQ(hard.problems[1].generate->kind, "rooms");
+    EXPECT_EQ(hard.problems[1].generate->minExpansions, 100000);
+    EXPECT_EQ(hard.problems[1].statespace, "se2");
 }
 
 // corner_cutting = 1 builds the authors' 2D world: the problems' motion validator cuts corners.
@@ -224,6 +231,11 @@ TEST(BenchmarkConfig, MalformedFilesGiveClearErrors)
     expectError(std::string(BASE) + "[problem]\ngenerate.kind = grid2d\ncorner_cutting = 2\n", 35, "corner_cutting");
     expectError(std::string(BASE) + "[problem]\ngenerate.kind = se2\ncorner_cutting = 1\n", 33,
                 "corner_cutting applies to 2D grid problems");
+    expectError(std::string(BASE) + "[problem]\ngenerate.kind = se2\ngenerate.min_expansions = 5\n", 33,
+                "min_expansions applies to rooms, corridors and clutter only");
+    expectError(std::string(BASE) + "[problem]\ngenerate.kind = rooms\ngenerate.min_expansions = -1\n", 35,
+                "generate.min_expansions");
+    expectError(std::string(BASE) + "[problem]\ngenerate.kind = towers\n", 34, "known: grid2d");
     expectError(std::string("garbage\0data", 12), 1, "NUL byte");
     expectError("[benchmark]\ntime_limit=1\nmem_limit=1\nrun_count=1\n[planner]\nrrt=\n", 0, "no [problem] section");
     expectError(replaceLine(BASE, "[problem]\nname", "[problem]\ngenerate.kind = se2\nname"), 3, "takes no world");

@@ -55,10 +55,13 @@ namespace avin::planning
         /** generate.* : a generated problem set instead of world/start/goal. */
         struct Generate
         {
-            std::string kind;  ///< grid2d | maze2d | se2
+            std::string kind;  ///< grid2d | maze2d | se2 | rooms | corridors | clutter
             int size{32};
             int count{10};
             unsigned long long seed{1};
+            /** rooms | corridors | clutter: only queries where lattice A* (footprint2d_turn) expands at
+             *  least this many states are kept (drawn again until one does). */
+            long long minExpansions{0};
         };
         std::optional<Generate> generate;
         /** Undeclared problem.<k> keys: SpaceInformation / state-space parameters for all planners. */
