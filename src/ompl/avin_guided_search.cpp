@@ -207,8 +207,7 @@ namespace avin::planning
             return rolloutThenRepair(q);
         const auto &env = *world_->lattice;
         const auto t0 = std::chrono::steady_clock::now();
-        const search::SE2Heuristic h(env, q.goal.ix, q.goal.iy, q.goal.heading, heuristic_, q.options.stop,
-                                     search::SE2Heuristic::Evaluation::Lazy, q.startId);
+        const search::SE2Heuristic h = lazyHeuristic(q, heuristic_);
         // The guide: the AVIN value map over the any-heading-free cells, plus the turn cost to the
         // goal heading (octile_turn - octile, both closed-form).
         std::shared_ptr<const learning::ValueMap> valueMap;
@@ -273,14 +272,10 @@ namespace avin::planning
         const auto t0 = std::chrono::steady_clock::now();
         // The focal search's anchor, and the rollout's measure of progress: dijkstra2d_turn whatever
         // the anchor (a weak anchor such as "zero" would make every rollout look stalled).
-        const auto lazy = search::SE2Heuristic::Evaluation::Lazy;
-        const search::SE2Heuristic h(env, q.goal.ix, q.goal.iy, q.goal.heading, heuristic_, q.options.stop, lazy,
-                                     q.startId);
+        const search::SE2Heuristic h = lazyHeuristic(q, heuristic_);
         std::unique_ptr<search::SE2Heuristic> strongest;
         if (heuristic_ != search::SE2Heuristic::Kind::Dijkstra2DTurn)
-            strongest = std::make_unique<search::SE2Heuristic>(env, q.goal.ix, q.goal.iy, q.goal.heading,
-                                                               search::SE2Heuristic::Kind::Dijkstra2DTurn,
-                                                               q.options.stop, lazy, q.startId);
+            strongest = std::make_unique<search::SE2Heuristic>(lazyHeuristic(q, search::SE2Heuristic::Kind::Dijkstra2DTurn));
         const search::SE2Heuristic &progressH = strongest ? *strongest : h;
         heuristicTime_ = detail::secondsSince(t0);
 

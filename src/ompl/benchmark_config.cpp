@@ -249,8 +249,8 @@ namespace avin::planning
                         p.generate = ProblemConfig::Generate{};
                     if (key == "generate.kind")
                     {
-                        if (v.value != "grid2d" && v.value != "maze2d" && v.value != "se2" && v.value != "rooms" &&
-                            v.value != "corridors" && v.value != "clutter")
+                        if (v.value != "grid2d" && v.value != "maze2d" && v.value != "se2" &&
+                            !isHardWorldKind(v.value))
                             fail(v.line, "generate.kind '" + v.value +
                                              "' (known: grid2d, maze2d, se2; SE(2) worlds with one far query each: "
                                              "rooms, corridors, clutter)");
@@ -290,11 +290,10 @@ namespace avin::planning
                         fail(L, "[problem] generate.kind is required for a generated problem set");
                     if (p.start || p.goal || !p.world.empty())
                         fail(L, "[problem] a generated problem set takes no world, start or goal");
-                    if (p.generate->minExpansions > 0 && p.generate->kind != "rooms" &&
-                        p.generate->kind != "corridors" && p.generate->kind != "clutter")
+                    const bool hardWorld = isHardWorldKind(p.generate->kind);
+                    if (p.generate->minExpansions > 0 && !hardWorld)
                         fail(L, "[problem] generate.min_expansions applies to rooms, corridors and clutter only");
-                    const bool se2World = p.generate->kind == "se2" || p.generate->kind == "rooms" ||
-                                          p.generate->kind == "corridors" || p.generate->kind == "clutter";
+                    const bool se2World = p.generate->kind == "se2" || hardWorld;
                     if (!se2World && p.statespace == "se2" && !seen_.count("statespace"))
                         p.statespace = "realvector2";
                 }
@@ -472,6 +471,11 @@ namespace avin::planning
     std::string readBenchmarkConfigText(const std::string &path)
     {
         return readInputFile(path, "benchmark config", MAX_CFG_BYTES);
+    }
+
+    bool isHardWorldKind(const std::string &kind)
+    {
+        return kind == "rooms" || kind == "corridors" || kind == "clutter";
     }
 
     BenchmarkConfig readBenchmarkConfig(const std::string &path, const std::vector<std::string> &knownPlanners)

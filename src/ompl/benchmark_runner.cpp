@@ -362,8 +362,28 @@ namespace avin::planning
                 objective->setCostThreshold(ob::Cost(*pc.objectiveThreshold));
             bp.setup->setOptimizationObjective(objective);
         };
+        // Problem @p index of a generated set: <name>_<index>, zero-padded to the set's count.
+        auto generatedProblem = [&pc](int index) {
+            const int digits = static_cast<int>(std::to_string(std::max(0, pc.generate->count - 1)).size());
+            std::ostringstream nm;
+            nm << pc.name << "_" << std::setw(digits) << std::setfill('0') << index;
+            BenchmarkProblem bp;
+            bp.name = sanitize(nm.str());
+            bp.config = &pc;
+            bp.index = index;
+            return bp;
+        };
+        // An SE(2) query between two lattice poses (cells, heading indices) of a footprint problem.
+        auto finishLattice = [&finish](BenchmarkProblem &bp, const FootprintProblem &problem, int sx, int sy, int sh,
+                                       int gx, int gy, int gh) {
+            bp.world = problem.world();
+            auto st = problem.latticeState(sx, sy, sh), gt = problem.latticeState(gx, gy, gh);
+            LatticeFrame::readSE2(st.get(), bp.start[0], bp.start[1], bp.start[2]);
+            LatticeFrame::readSE2(gt.get(), bp.goal[0], bp.goal[1], bp.goal[2]);
+            finish(bp, problem.spaceInformation(), st, gt, bp.name);
+        };
 
-        if (pc.generate && detail::isHardWorldKind(pc.generate->kind))
+        if (pc.generate && isHardWorldKind(pc.generate->kind))
         {
             // Large generated worlds, one far query each (benchmark_worlds.h).
             const auto &g = *pc.generate;
@@ -372,7 +392,6 @@ namespace avin::planning
             // World w = 0, 1, ... in turn; a world without a qualifying query (min_expansions) is
             // skipped, up to MAX_WORLDS_PER_PROBLEM worlds per problem wanted.
             constexpr int MAX_WORLDS_PER_PROBLEM = 4;
-            const int digits = static_cast<int>(std::to_string(std::max(0, g.count - 1)).size());
             for (int i = 0; static_cast<int>(out.size()) < g.count; ++i)
             {
                 if (i >= MAX_WORLDS_PER_PROBLEM * g.count)
@@ -380,12 +399,7 @@ namespace avin::planning
                          "[problem] generate: only " + std::to_string(out.size()) + " of " + std::to_string(g.count) +
                              " worlds of " + std::to_string(i) + " have a far query with at least " +
                              std::to_string(g.minExpansions) + " A* expansions");
-                std::ostringstream nm;
-                nm << pc.name << "_" << std::setw(digits) << std::setfill('0') << out.size();
-                BenchmarkProblem bp;
-                bp.name = sanitize(nm.str());
-                bp.config = &pc;
-                bp.index = static_cast<int>(out.size());
+                BenchmarkProblem bp = generatedProblem(static_cast<int>(out.size()));
                 FootprintWorldOptions wo;
                 wo.resolution = se2Resolution;
                 std::shared_ptr<FootprintProblem> problem;
@@ -403,11 +417,7 @@ namespace avin::planning
                 const std::uint64_t querySeed = grid::Rng::deriveSeed(g.seed ^ 0x5eedULL, static_cast<std::uint64_t>(i));
                 if (!detail::pickFarQuery(*problem->world()->lattice, querySeed, s, t, g.minExpansions))
                     continue;
-                bp.world = problem->world();
-                auto st = problem->latticeState(s.ix, s.iy, s.heading), gt = problem->latticeState(t.ix, t.iy, t.heading);
-                LatticeFrame::readSE2(st.get(), bp.start[0], bp.start[1], bp.start[2]);
-                LatticeFrame::readSE2(gt.get(), bp.goal[0], bp.goal[1], bp.goal[2]);
-                finish(bp, problem->spaceInformation(), st, gt, bp.name);
+                finishLattice(bp, *problem, s.ix, s.iy, s.heading, t.ix, t.iy, t.heading);
                 out.push_back(std::move(bp));
             }
             return out;
@@ -436,16 +446,10 @@ namespace avin::planning
             {
                 fail(source, pc.line, std::string("[problem] generate: ") + e.what());
             }
-            const int digits = static_cast<int>(std::to_string(std::max(0, g.count - 1)).size());
             for (int i = 0; i < static_cast<int>(ds.environments.size()); ++i)
             {
                 const data::Environment &env = ds.environments[i];
-                std::ostringstream nm;
-                nm << pc.name << "_" << std::setw(digits) << std::setfill('0') << i;
-                BenchmarkProblem bp;
-                bp.name = sanitize(nm.str());
-                bp.config = &pc;
-                bp.index = i;
+                BenchmarkProblem bp = generatedProblem(i);
                 if (env.tasks.empty())
                     fail(source, pc.line, "[problem] generated environment " + std::to_string(i) + " has no task");
                 const data::Pose &s = env.start, &t = env.tasks.front().goal;
@@ -453,12 +457,8 @@ namespace avin::planning
                 {
                     FootprintWorldOptions wo;
                     wo.resolution = se2Resolution;
-                    auto problem = std::make_shared<FootprintProblem>(env.map, footprint, wo);
-                    bp.world = problem->world();
-                    auto st = problem->latticeState(s.x, s.y, s.h), gt = problem->latticeState(t.x, t.y, t.h);
-                    LatticeFrame::readSE2(st.get(), bp.start[0], bp.start[1], bp.start[2]);
-                    LatticeFrame::readSE2(gt.get(), bp.goal[0], bp.goal[1], bp.goal[2]);
-                    finish(bp, problem->spaceInformation(), st, gt, bp.name);
+                    const FootprintProblem problem(env.map, footprint, wo);
+                    finishLattice(bp, problem, s.x, s.y, s.h, t.x, t.y, t.h);
                 }
                 else
                 {

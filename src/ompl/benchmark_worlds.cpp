@@ -9,11 +9,6 @@
 
 namespace avin::planning::detail
 {
-    bool isHardWorldKind(const std::string &kind)
-    {
-        return kind == "rooms" || kind == "corridors" || kind == "clutter";
-    }
-
     grid::OccupancyGrid generateHardWorld(const std::string &kind, int size, std::uint64_t seed, int index)
     {
         const std::uint64_t s = grid::Rng::deriveSeed(seed, static_cast<std::uint64_t>(index));

@@ -11,10 +11,8 @@
 
 namespace avin::planning::detail
 {
-    /** Whether @p kind names one of these worlds: rooms | corridors | clutter. */
-    bool isHardWorldKind(const std::string &kind);
-
-    /** World @p index of a set (its own seed derived from @p seed), in cells (resolution 1). */
+    /** World @p index of a set (@p kind as isHardWorldKind accepts; its own seed derived from
+     *  @p seed), in cells (resolution 1). */
     grid::OccupancyGrid generateHardWorld(const std::string &kind, int size, std::uint64_t seed, int index);
 
     /** A far query on @p env: start and goal are random valid poses at least half the map's side

@@ -266,13 +266,10 @@ namespace avin::planning
 
     LatticeAStar::LatticeOutcome LatticeAStar::searchLattice(const LatticeQuery &q)
     {
-        const auto &env = *world_->lattice;
         const auto t0 = std::chrono::steady_clock::now();
-        // The 2D field is searched lazily, towards the start, as the lattice search asks for it: its
-        // time is inside the search time (heuristic time: the setup, and the relaxation's move masks
-        // when a world's first query builds them).
-        const search::SE2Heuristic h(env, q.goal.ix, q.goal.iy, q.goal.heading, heuristic_, q.options.stop,
-                                     search::SE2Heuristic::Evaluation::Lazy, q.startId);
+        // The 2D field grows inside the search, so its time is in the search time (heuristic time: the
+        // setup, and the relaxation's move masks when a world's first query builds them).
+        const search::SE2Heuristic h = lazyHeuristic(q, heuristic_);
         heuristicTime_ = detail::secondsSince(t0);
         LatticeOutcome out;
         const auto t1 = std::chrono::steady_clock::now();
@@ -285,6 +282,12 @@ namespace avin::planning
         if (!out.ids.empty())
             out.cost = astar_->cost(out.ids.back());
         return out;
+    }
+
+    search::SE2Heuristic LatticeAStar::lazyHeuristic(const LatticeQuery &q, search::SE2Heuristic::Kind kind) const
+    {
+        return search::SE2Heuristic(*world_->lattice, q.goal.ix, q.goal.iy, q.goal.heading, kind, q.options.stop,
+                                    search::SE2Heuristic::Evaluation::Lazy, q.startId);
     }
 
     void LatticeAStar::getPlannerData(ob::PlannerData &data) const

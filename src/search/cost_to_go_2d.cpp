@@ -29,7 +29,6 @@ namespace avin::search
     ResumableCostToGo2D::ResumableCostToGo2D(int width, int height, const std::uint8_t *moveMasks, int goalX,
                                              int goalY, int focusX, int focusY, std::function<bool()> stop)
       : width_(width),
-        height_(height),
         masks_(moveMasks),
         focusX_(focusX),
         focusY_(focusY),

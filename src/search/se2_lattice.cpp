@@ -349,8 +349,7 @@ namespace avin::search
 
     SE2Heuristic::SE2Heuristic(const SE2LatticeEnvironment &env, int goalX, int goalY, int goalHeading, Kind kind,
                                const std::function<bool()> &stop, Evaluation evaluation, int focusState)
-      : env_(&env),
-        goalX_(goalX),
+      : goalX_(goalX),
         goalY_(goalY),
         goalH_(goalHeading),
         kind_(kind),
@@ -413,15 +412,28 @@ namespace avin::search
         return "?";
     }
 
+    namespace
+    {
+        constexpr SE2Heuristic::Kind ALL_HEURISTIC_KINDS[] = {
+            SE2Heuristic::Kind::Zero,           SE2Heuristic::Kind::Octile,      SE2Heuristic::Kind::OctileTurn,
+            SE2Heuristic::Kind::Dijkstra2D,     SE2Heuristic::Kind::Dijkstra2DTurn, SE2Heuristic::Kind::Footprint2D,
+            SE2Heuristic::Kind::Footprint2DTurn};
+    }  // namespace
+
     const char *SE2Heuristic::names()
     {
-        return "zero,octile,octile_turn,dijkstra2d,dijkstra2d_turn,footprint2d,footprint2d_turn";
+        static const std::string joined = [] {
+            std::string out;
+            for (Kind k : ALL_HEURISTIC_KINDS)
+                out += (out.empty() ? "" : ",") + std::string(name(k));
+            return out;
+        }();
+        return joined.c_str();
     }
 
     SE2Heuristic::Kind SE2Heuristic::parse(const std::string &n)
     {
-        for (Kind k : {Kind::Zero, Kind::Octile, Kind::OctileTurn, Kind::Dijkstra2D, Kind::Dijkstra2DTurn,
-                       Kind::Footprint2D, Kind::Footprint2DTurn})
+        for (Kind k : ALL_HEURISTIC_KINDS)
             if (n == name(k))
                 return k;
         throw InputError("unknown SE(2) heuristic '" + n + "' (known: " + names() + ")");

@@ -98,6 +98,10 @@ namespace avin::planning
 
     /** A cfg file's text: a regular file of at most 4 MiB (avin::readInputFile); throws avin::InputError. */
     std::string readBenchmarkConfigText(const std::string &path);
+    /** Whether a generate.kind names one of the large SE(2) worlds with one far query each (rooms |
+     *  corridors | clutter; benchmarks/configs/hard.cfg), which alone take generate.min_expansions. */
+    bool isHardWorldKind(const std::string &kind);
+
     /** Parses a cfg file. @p isKnownPlanner decides which [planner] keys exist (the registry);
      *  throws avin::InputError "file:line N: ..." for every malformed input. */
     BenchmarkConfig readBenchmarkConfig(const std::string &path, const std::vector<std::string> &knownPlanners);

@@ -129,6 +129,10 @@ namespace avin::planning
             replace it (AVINGuidedSearch). Sets the heuristic time. */
         virtual LatticeOutcome searchLattice(const LatticeQuery &query);
 
+        /** \brief The query's heuristic of @p kind; a 2D field grows lazily, towards the start, as the
+            search asks for it, and polls the query's stop callback. */
+        search::SE2Heuristic lazyHeuristic(const LatticeQuery &query, search::SE2Heuristic::Kind kind) const;
+
         ompl::base::PlannerStatus solveImpl(const ompl::base::PlannerTerminationCondition &ptc) override;
         /** \brief Finds the nearest valid lattice pose connected to @p state by a valid motion (from
             the state when @p fromState, else to it). Sets @p exact when the pose equals the state. */

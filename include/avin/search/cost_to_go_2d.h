@@ -64,7 +64,7 @@ namespace avin::search
         bool step();
         void push(int cell, double g);
 
-        int width_, height_;
+        int width_;
         const std::uint8_t *masks_;
         int focusX_, focusY_;
         std::function<bool()> stop_;

@@ -372,7 +372,6 @@ namespace avin::search
         static Kind parse(const std::string &name);
 
     private:
-        const SE2LatticeEnvironment *env_;
         int goalX_, goalY_, goalH_;
         Kind kind_;
         double turnCost_;
